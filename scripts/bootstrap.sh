@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Fresh-machine set-up: OSMesa for headless rendering, a venv, and the package with its dev extra.
+set -euo pipefail
+venv="${1:-.venv}"
+
+if ! ldconfig -p 2>/dev/null | grep -q libOSMesa; then
+    if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+        apt-get update -qq && apt-get install -y -qq libosmesa6 >/dev/null
+    else
+        echo "warning: libOSMesa not found; install it (Debian/Ubuntu: apt-get install libosmesa6) for headless rendering" >&2
+    fi
+fi
+
+python3 -m venv "$venv"
+"$venv/bin/pip" install -q --upgrade pip
+"$venv/bin/pip" install -q -e ".[dev]"

@@ -1,0 +1,232 @@
+r"""Closed-form elastica of a clamped rod under a dead force at its free end.
+
+This is the one place where the elliptic-function solution of thesis ch. 3 (eqs. 3.4-3.25) is
+written. The rotating clamp (ch. 3-5), the snap-back massless model (ch. 6, eq. 6.6) and the
+sliding sleeve (ch. 11, eqs. 11.7-11.12) all reduce to it: a rod of bending length l, clamped at
+s = 0, loaded at s = l by a force of magnitude F along a fixed direction.
+
+Conventions (all functions here)
+--------------------------------
+* "Force frame": the force points along -Y; X is Y rotated clockwise by pi/2; origin at the clamp.
+  For the rotating clamp under gravity this is exactly the fixed frame of the package
+  (x horizontal, y up).
+* ``psi(s)``: angle of the rod tangent from the force direction, counterclockwise, in radians, so
+  the unit tangent is ``(sin psi, -cos psi)``. For the clamp problem ``psi = theta + alpha``; the
+  thesis works with ``psi_thesis = theta + alpha - pi`` (eq. 3.4).
+* ``omega_l`` = l * sqrt(F / B), dimensionless. For the clamp, ``omega_l = (pi/2) sqrt(P/Pcr)``.
+* Lengths returned are divided by l; the clamp moment is M(0) / (F l), counterclockwise positive.
+
+Equilibrium (eq. 3.3/3.4):   B psi'' = F sin psi,   psi(0) = alpha,   psi'(l) = 0.
+
+Derivation used here
+--------------------
+Write psi = pi + phi. Then phi'' = -omega^2 sin phi: in the "time" l - s the rod is a pendulum
+released at rest (psi'(l) = 0) from the amplitude phi_l = psi_l - pi, so every equilibrium is
+fixed by its tip angle psi_l alone and
+
+    sin(phi / 2) = k sn(u, m),   u(s) = K(m) - omega (l - s),   k = sin(phi_l / 2) = -cos(psi_l / 2),
+
+with m = k^2 the *parameter* scipy's ``ellipj``/``ellipk``/``ellipeinc`` take (eqs. 3.6, 3.14,
+3.15). Integrating the tangent with d(2 eps(u) - u)/du = 2 dn^2 - 1 = cos phi and
+d(-2 k cn u)/du = 2 k sn dn = sin phi (eq. 3.20) gives, with u0 = K - omega l (eqs. 3.23-3.25):
+
+    alpha   = pi + 2 arcsin(k sn(u0))                                      (eq. 3.9 inverted)
+    x(s)/l  = -2 k [cn(u0) - cn(u(s))] / (omega l)
+    y(s)/l  = [2 eps(u(s)) - u(s) - 2 eps(u0) + u0] / (omega l),   eps(u) = E(am u | m)
+    M(0)/(F l) = B psi'(0) / (F l) = 2 k cn(u0) / (omega l) = -x(l)/l     (moment balance)
+
+The formula is valid for psi_l in [0, 2 pi]; other tip angles follow from the 2 pi periodicity
+psi -> psi + 2 pi j (same shape, clamp angle alpha + 2 pi j). The mapping psi_l -> alpha is a
+smooth function on the whole real line, so the equilibrium set at a given alpha is the root set
+of ``clamp_angle(omega_l, psi_l) - alpha``, and folds (snap-back) are its stationary points.
+
+Stability (thesis sec. 3.3): the second variation is
+    delta^2 V = 1/2 int_0^l (B eta'^2 + F cos(psi) eta^2) ds,   eta(0) = 0.
+Its Jacobi field from the free end, eta'' = omega^2 cos(psi) eta with eta(l) = 1, eta'(l) = 0, is
+d psi(s) / d psi_l. By Sturm oscillation theory the number of negative eigenvalues of the
+Sturm-Liouville problem (-B eta'' + F cos psi eta = mu eta, eta(0) = 0, eta'(l) = 0) equals the
+number of zeros of that Jacobi field in (0, l); the equilibrium is stable iff it has none, and
+d alpha / d psi_l = eta(0) vanishes exactly at a fold.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import integrate, optimize, special
+
+TWO_PI = 2.0 * np.pi
+
+# Below this distance from the straight configurations psi_l = 0, 2 pi the parameter m rounds to 1
+# and K(m) is infinite; the rod is then straight along the force to machine precision.
+_STRAIGHT_EPS = 1e-12
+
+
+def _reduce(psi_l):
+    """Split psi_l = psi_r + 2 pi j with psi_r in [0, 2 pi)."""
+    psi_l = np.asarray(psi_l, dtype=float)
+    j = np.floor(psi_l / TWO_PI)
+    return psi_l - TWO_PI * j, j
+
+
+def _modulus(psi_r):
+    """k = -cos(psi_l/2), m = k^2 and m1 = 1 - m = sin^2(psi_l/2), computed without cancellation."""
+    k = -np.cos(0.5 * psi_r)
+    m1 = np.sin(0.5 * psi_r) ** 2
+    m = k * k
+    return k, m, m1
+
+
+def _complete_K(m, m1):
+    # ellipkm1 keeps full accuracy when m -> 1 (rod close to straight along the force).
+    return np.where(m < 0.5, special.ellipk(m), special.ellipkm1(m1))
+
+
+def _jacobi_eps(u, m):
+    """Jacobi epsilon function eps(u|m) = E(am(u|m) | m), for any real u."""
+    _, _, _, ph = special.ellipj(u, m)
+    return special.ellipeinc(ph, m)
+
+
+def clamp_angle(omega_l, psi_l):
+    """Clamp angle alpha = psi(0) of the equilibrium whose free-end tangent angle is psi_l.
+
+    Parameters
+    ----------
+    omega_l : float or array, l sqrt(F/B) > 0.
+    psi_l : float or array, tip tangent angle from the force direction [rad], any real value.
+
+    Returns
+    -------
+    alpha : ndarray [rad], the clamp angle (tangent angle at s = 0 from the force direction).
+    """
+    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
+    psi_r, j = _reduce(psi_l)
+    k, m, m1 = _modulus(psi_r)
+    straight = m1 < _STRAIGHT_EPS**2
+    m1s = np.where(straight, 0.5, m1)
+    ms = np.where(straight, 0.5, m)
+    K = _complete_K(ms, m1s)
+    sn, _, _, _ = special.ellipj(K - omega_l, ms)
+    ratio = np.clip(k * sn, -1.0, 1.0)
+    alpha = np.pi + 2.0 * np.arcsin(ratio)
+    alpha = np.where(straight, psi_r, alpha)
+    return alpha + TWO_PI * j
+
+
+def tip_state(omega_l, psi_l):
+    """Clamp angle, tip position and clamp moment of the equilibrium with tip angle psi_l.
+
+    Parameters
+    ----------
+    omega_l : float or array, l sqrt(F/B) > 0.
+    psi_l : float or array [rad], tip tangent angle from the force direction.
+
+    Returns
+    -------
+    alpha : ndarray [rad], clamp angle psi(0).
+    x, y : ndarray, tip position / l in the force frame (force along -Y).
+    moment : ndarray, clamp moment M(0) / (F l), counterclockwise positive (= -x by moment balance).
+    """
+    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
+    psi_r, j = _reduce(psi_l)
+    k, m, m1 = _modulus(psi_r)
+    straight = m1 < _STRAIGHT_EPS**2
+    ms = np.where(straight, 0.5, m)
+    m1s = np.where(straight, 0.5, m1)
+    K = _complete_K(ms, m1s)
+    E = special.ellipe(ms)
+    u0 = K - omega_l
+    sn0, cn0, _, ph0 = special.ellipj(u0, ms)
+    eps0 = special.ellipeinc(ph0, ms)
+    alpha = np.pi + 2.0 * np.arcsin(np.clip(k * sn0, -1.0, 1.0))
+    x = -2.0 * k * cn0 / omega_l
+    y = (2.0 * E - K - 2.0 * eps0 + u0) / omega_l
+    alpha = np.where(straight, psi_r, alpha)
+    x = np.where(straight, 0.0, x)
+    y = np.where(straight, -np.cos(psi_r), y)
+    return alpha + TWO_PI * j, x, y, -x
+
+
+def shape(omega_l, psi_l, s):
+    """Rod axis and tangent angle along the arc length, for one equilibrium.
+
+    Parameters
+    ----------
+    omega_l : float, l sqrt(F/B) > 0.
+    psi_l : float [rad], tip tangent angle from the force direction.
+    s : array of arc lengths / l in [0, 1].
+
+    Returns
+    -------
+    x, y : ndarray, positions / l in the force frame.
+    psi : ndarray [rad], tangent angle from the force direction (continuous, psi(1) = psi_l).
+    """
+    s = np.asarray(s, dtype=float)
+    psi_r, j = _reduce(float(psi_l))
+    k, m, m1 = _modulus(psi_r)
+    if m1 < _STRAIGHT_EPS**2:
+        return np.zeros_like(s), -np.cos(psi_r) * s, np.full_like(s, float(psi_l))
+    K = float(_complete_K(m, m1))
+    u0 = K - omega_l
+    u = K - omega_l * (1.0 - s)
+    sn, cn, _, ph = special.ellipj(u, m)
+    _, cn0, _, ph0 = special.ellipj(u0, m)
+    x = -2.0 * k * (cn0 - cn) / omega_l
+    y = (2.0 * special.ellipeinc(ph, m) - u - 2.0 * special.ellipeinc(ph0, m) + u0) / omega_l
+    # phi = psi - pi from sin(phi/2) = k sn(u) and cos(phi/2) = dn(u) >= 0, made continuous.
+    _, _, dn, _ = special.ellipj(u, m)
+    phi = 2.0 * np.arctan2(k * sn, dn)
+    return x, y, np.pi + phi + TWO_PI * j
+
+
+def jacobi_field(omega_l, psi_l, n_points=401):
+    """Jacobi field eta(s) = d psi(s) / d psi_l of the second variation (thesis sec. 3.3).
+
+    Integrates eta'' = omega_l^2 cos(psi(s)) eta on s in [0, 1] (s scaled by l) from the free end,
+    eta(1) = 1, eta'(1) = 0, with psi(s) from the closed form.
+
+    Returns
+    -------
+    s : ndarray (n_points,), arc length / l, increasing.
+    eta : ndarray (n_points,), the Jacobi field; eta[0] = d alpha / d psi_l.
+    """
+    w2 = float(omega_l) ** 2
+
+    def rhs(s, z):
+        _, _, psi = shape(omega_l, psi_l, np.array([s]))
+        return [z[1], w2 * np.cos(psi[0]) * z[0]]
+
+    s_eval = np.linspace(1.0, 0.0, n_points)
+    sol = integrate.solve_ivp(rhs, (1.0, 0.0), [1.0, 0.0], t_eval=s_eval, rtol=1e-10, atol=1e-12)
+    return sol.t[::-1], sol.y[0][::-1]
+
+
+def instability_index(omega_l, psi_l, n_points=401):
+    """Number of negative eigenvalues of the second variation: the zeros of the Jacobi field in (0, l).
+
+    0 means stable. Computed from sign changes of eta on a fine grid (thesis sec. 3.3).
+    """
+    _, eta = jacobi_field(omega_l, psi_l, n_points)
+    inner = eta[1:]  # exclude s = 0, where a zero means a fold (neutral), not an extra mode
+    signs = np.sign(inner[np.abs(inner) > 1e-12])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def tip_angles_at(omega_l, alpha, n_samples=4001):
+    """All tip angles psi_l of equilibria at clamp angle ``alpha``, sorted.
+
+    The equilibria are the roots of clamp_angle(omega_l, psi_l) = alpha. Since
+    |clamp_angle - psi_l| <= 2 pi, every root lies in [alpha - 2 pi, alpha + 2 pi]; that window is
+    sampled densely and each sign change is refined with Brent's method.
+    """
+    alpha = float(alpha)
+    grid = np.linspace(alpha - TWO_PI, alpha + TWO_PI, n_samples)
+    f = clamp_angle(omega_l, grid) - alpha
+    roots = [grid[i] for i in np.flatnonzero(f == 0.0)]
+    for i in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0):
+        roots.append(
+            optimize.brentq(
+                lambda p: float(clamp_angle(omega_l, p)) - alpha, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-15
+            )
+        )
+    return np.array(sorted(roots))
