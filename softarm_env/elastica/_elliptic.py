@@ -230,3 +230,65 @@ def tip_angles_at(omega_l, alpha, n_samples=4001):
             )
         )
     return np.array(sorted(roots))
+
+
+# ---------------------------------------------------------------------------------------------
+# Appended by the clamp-elastica module: slope of the clamp angle and closed-form energies.
+# ---------------------------------------------------------------------------------------------
+
+
+def clamp_angle_slope(omega_l, psi_l):
+    r"""Derivative d alpha / d psi_l of ``clamp_angle`` (= eta(0) of the Jacobi field; zero at a fold).
+
+    With u0 = K(m) - omega_l, sn0 = sn(u0|m), phi0 = am(u0|m), E0 = E(phi0|m), E = E(m), and
+    dm/dpsi_l = -sin(psi_l)/2, differentiating alpha = pi + 2 arcsin(k sn0) through both u0(m) and
+    the parameter of sn (dF/dm = (E(phi) - m1 F)/(2 m m1) - sin phi cos phi / (2 m1 dn), DLMF 19.4.2)
+    gives, after the 1/m terms cancel,
+
+        d alpha/d psi_l = [ sin(psi_l/2) sn0
+                            + cn0 (dn0 (E - E0 - m1 omega_l) + m sn0 cn0) / sin(psi_l/2) ]
+                          / sqrt(1 - k^2 sn0^2).
+
+    At the straight configurations psi_l = 2 pi j the linearised elastica gives cosh(omega_l).
+
+    Parameters
+    ----------
+    omega_l : float or array, l sqrt(F/B) > 0.
+    psi_l : float or array [rad], tip tangent angle from the force direction.
+
+    Returns
+    -------
+    ndarray, d alpha / d psi_l (dimensionless).
+    """
+    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
+    psi_r, _ = _reduce(psi_l)
+    k, m, m1 = _modulus(psi_r)
+    half_sin = np.sin(0.5 * psi_r)
+    straight = np.abs(half_sin) < 1e-7
+    ms = np.where(straight, 0.5, m)
+    m1s = np.where(straight, 0.5, m1)
+    hs = np.where(straight, 1.0, half_sin)
+    K = _complete_K(ms, m1s)
+    E = special.ellipe(ms)
+    u0 = K - omega_l
+    sn0, cn0, dn0, ph0 = special.ellipj(u0, ms)
+    E0 = special.ellipeinc(ph0, ms)
+    num = hs * sn0 + cn0 * (dn0 * (E - E0 - m1s * omega_l) + ms * sn0 * cn0) / hs
+    den = np.sqrt(np.maximum(1.0 - (k * sn0) ** 2, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = num / den
+    return np.where(straight, np.cosh(omega_l), slope)
+
+
+def bending_energy(omega_l, psi_l):
+    r"""Bending energy U l / B = (1/2) int_0^1 (d psi / d(s/l))^2 d(s/l) of one equilibrium.
+
+    The first integral of B psi'' = F sin psi with psi'(l) = 0 is psi'^2 = 2 (F/B)(cos psi_l - cos psi)
+    and int_0^l cos psi ds = -Y(l) (the tangent is (sin psi, -cos psi)), so
+
+        U l / B = omega_l^2 (cos psi_l + Y(l)/l),
+
+    with Y the tip coordinate in the force frame (thesis eq. 5.13 uses the same reduction).
+    """
+    _, _, y, _ = tip_state(omega_l, psi_l)
+    return np.asarray(omega_l, float) ** 2 * (np.cos(psi_l) + y)

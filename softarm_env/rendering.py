@@ -1,0 +1,45 @@
+"""Pick MuJoCo's OpenGL backend for offscreen rendering before mujoco is imported.
+
+MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported, so the choice has to be made
+by ``import softarm_env``. With a display the default (GLFW) is kept; headless, EGL is used where a
+GPU device node exists and OSMesa otherwise. An explicit ``MUJOCO_GL`` is always respected.
+"""
+
+from __future__ import annotations
+
+import ctypes.util
+import glob
+import os
+
+OSMESA_HINT = (
+    "no offscreen OpenGL backend could be loaded. Install OSMesa "
+    "(Debian/Ubuntu: `apt-get install libosmesa6`; Fedora: `dnf install mesa-libOSMesa`) "
+    "or, on a GPU machine, EGL (`apt-get install libegl1`), or set MUJOCO_GL yourself."
+)
+
+
+def _has_gpu_device() -> bool:
+    return bool(glob.glob("/dev/nvidia[0-9]*") or glob.glob("/dev/dri/renderD*"))
+
+
+def headless_backend() -> str | None:
+    """The backend to use when no display is available, or None if no library is installed."""
+    if _has_gpu_device() and ctypes.util.find_library("EGL"):
+        return "egl"
+    if ctypes.util.find_library("OSMesa"):
+        return "osmesa"
+    return None
+
+
+def configure_gl_backend() -> str | None:
+    """Set MUJOCO_GL for a headless process (no-op with a display or an explicit choice)."""
+    if "MUJOCO_GL" in os.environ:
+        return os.environ["MUJOCO_GL"]
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return None
+    backend = headless_backend()
+    if backend is not None:
+        os.environ["MUJOCO_GL"] = backend
+        # PyOpenGL must agree with MuJoCo or its context calls fail.
+        os.environ.setdefault("PYOPENGL_PLATFORM", backend)
+    return backend

@@ -1,0 +1,45 @@
+"""Packaging: cheap imports, the analytical module free of simulator imports, assets in the wheel."""
+
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _modules_after_import(module: str) -> set[str]:
+    code = f"import sys, {module}; print(' '.join(sorted(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True, text=True)
+    return set(out.stdout.split())
+
+
+def test_elastica_is_pure_numpy_scipy():
+    loaded = _modules_after_import("softarm_env.elastica")
+    assert not {"mujoco", "gymnasium", "matplotlib"} & loaded
+
+
+def test_package_import_is_cheap():
+    """`import softarm_env` registers env ids (gymnasium) but must not load the simulator or plotting."""
+    loaded = _modules_after_import("softarm_env")
+    assert not {"mujoco", "matplotlib", "torch"} & loaded
+
+
+def test_wheel_ships_package_and_assets(tmp_path):
+    """A non-editable build holds every module and every hand-written MJCF piece of assets/."""
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = tmp_path.glob("softarm_env-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assets = sorted(p.name for p in (ROOT / "assets").glob("*.xml"))
+    assert assets, "assets/ holds no MJCF files"
+    for name in assets:
+        assert f"softarm_env/assets/{name}" in names
+    sources = [p.relative_to(ROOT).as_posix() for p in (ROOT / "softarm_env").rglob("*.py")]
+    missing = [s for s in sources if s not in names]
+    assert not missing, f"modules missing from the wheel: {missing}"
