@@ -204,11 +204,15 @@ def jacobi_field(omega_l, psi_l, n_points=401):
 def instability_index(omega_l, psi_l, n_points=401):
     """Number of negative eigenvalues of the second variation: the zeros of the Jacobi field in (0, l).
 
-    0 means stable. Computed from sign changes of eta on a fine grid (thesis sec. 3.3).
+    0 means stable (thesis sec. 3.3). Counted from sign changes of eta on a fine grid. The sign of
+    eta at s = 0 takes part unless it is the fold's own zero (eta(0) = d alpha / d psi_l = 0,
+    neutral): just past a fold the new zero sits within one grid step of the clamp.
     """
     _, eta = jacobi_field(omega_l, psi_l, n_points)
-    inner = eta[1:]  # exclude s = 0, where a zero means a fold (neutral), not an extra mode
-    signs = np.sign(inner[np.abs(inner) > 1e-12])
+    scale = float(np.max(np.abs(eta)))
+    start = 0 if abs(eta[0]) > 1e-9 * scale else 1
+    inner = eta[start:]
+    signs = np.sign(inner[np.abs(inner) > 1e-12 * scale])
     return int(np.count_nonzero(signs[1:] != signs[:-1]))
 
 

@@ -1,0 +1,287 @@
+r"""Shared machinery of the soft-arm environments (Gymnasium ``MujocoEnv`` on an ``ArmModel``).
+
+What lives here, and why it is common:
+
+* ``SoftArmEnv``: subclass of Gymnasium's ``MujocoEnv`` and ``utils.EzPickle``, as the v5 MuJoCo
+  environments. ``MujocoEnv`` loads an XML file, so ``_initialize_simulation`` is overridden to
+  return the ``MjModel``/``MjData`` of the MjSpec-built :class:`softarm_env.models.ArmModel` (the
+  ``model_path`` handed to ``MujocoEnv`` is the existing ``assets/arm.xml``, only checked for
+  existence). The control step is ``frame_skip`` physics steps (an integer multiple, as in
+  dm_control); ``step`` runs bare ``mj_step`` calls and skips ``mj_rnePostConstraint`` (no sensor
+  of the model needs it).
+* Input checks: every constructor argument is validated (``ValueError`` naming it); a NaN/inf
+  action raises ``ValueError``.
+* Divergence: a non-finite state or MuJoCo's bad-acceleration warning ends the episode with
+  ``terminated=True`` and ``info["unstable"] = True``; the returned observation is the last finite
+  one, and the next ``reset`` rebuilds the state from scratch (``mj_resetData``), so a vector env
+  never crashes.
+* The quasi-static elastica prediction of the clamped rod on the branch it is on
+  (:func:`branch_prediction`), through the vectorised fast path
+  :func:`softarm_env.elastica.clamp_fast.stable_branch_state` (~25 us a call).
+* Rendering: ``rgb_array`` offscreen through the backend ``import softarm_env`` chose (OSMesa
+  headless, EGL with a GPU); a failure to create a GL context raises a ``RuntimeError`` saying
+  which system package to install. ``human`` opens MuJoCo's viewer.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+import pathlib
+
+import mujoco
+import numpy as np
+from gymnasium import spaces, utils
+from gymnasium.envs.mujoco import MujocoEnv
+
+from ..elastica.clamp_fast import MAX_LOAD_RATIO, snap_angle_fast, stable_branch_state
+from ..rendering import OSMESA_HINT
+
+__all__ = [
+    "SoftArmEnv",
+    "branch_prediction",
+    "ballistic_landing",
+    "check_number",
+    "check_int",
+    "check_range",
+    "check_choice",
+    "check_bool",
+    "TWO_PI",
+]
+
+TWO_PI = 2.0 * math.pi
+RENDER_MODES = ("human", "rgb_array", "depth_array")
+
+
+def _arm_xml_path() -> str:
+    """An existing path for MujocoEnv's model_path check (the model itself comes from MjSpec)."""
+    try:
+        p = importlib.resources.files("softarm_env.assets").joinpath("arm.xml")
+        if p.is_file():
+            return str(p)
+    except (ModuleNotFoundError, FileNotFoundError, TypeError):
+        pass
+    return str(pathlib.Path(__file__).resolve().parents[2] / "assets" / "arm.xml")
+
+
+# ------------------------------------------------------------------------------------------------
+# Argument validation (ValueError naming the parameter and its valid range)
+def check_number(name, value, low=None, high=None, *, low_open=False, high_open=False):
+    """A finite real number in the given range, as float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    lo = "-inf" if low is None else repr(low)
+    hi = "inf" if high is None else repr(high)
+    rng = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high_open or high is None else ']'}"
+    bad = not math.isfinite(v)
+    bad |= low is not None and (v < low or (low_open and v == low))
+    bad |= high is not None and (v > high or (high_open and v == high))
+    if bad:
+        raise ValueError(f"{name} must be a finite number in {rng}, got {value!r}")
+    return v
+
+
+def check_int(name, value, low=None, high=None):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise ValueError(f"{name} must be an integer in [{low}, {high if high is not None else 'inf'}], got {value!r}")
+    return int(value)
+
+
+def check_range(name, value, low=None, high=None, *, allow_equal=True):
+    """A (lo, hi) pair of finite numbers with low <= lo <= hi <= high, as a tuple of floats."""
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
+    lo = check_number(f"{name}[0]", lo, low, high)
+    hi = check_number(f"{name}[1]", hi, low, high)
+    if hi < lo or (not allow_equal and hi == lo):
+        raise ValueError(f"{name} must satisfy low {'<=' if allow_equal else '<'} high, got {value!r}")
+    return (lo, hi)
+
+
+def check_choice(name, value, choices):
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
+    return value
+
+
+def check_bool(name, value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+# ------------------------------------------------------------------------------------------------
+# Analytical helpers used inside step
+def branch_prediction(load_ratio, alpha, tip_xy_over_l=None):
+    r"""Quasi-static tip (x/l, y/l) of the clamped elastica at clamp angle alpha, on the branch the rod is on.
+
+    For P <= Pcr there is one stable branch for every alpha (2 pi periodic). For P > Pcr the stable
+    branches are the primary one shifted by 2 pi k, each existing for |alpha - 2 pi k| <= alpha_s
+    (thesis ch. 4; a shift by 2 pi is the same configuration, psi_l -> psi_l + 2 pi). Between
+    2 pi k - ... the ranges of two neighbouring branches overlap (bistability, alpha in
+    [2 pi - alpha_s, alpha_s] + 2 pi k); the branch the rod is actually on is then the one whose
+    tip is nearest the simulated tip ``tip_xy_over_l`` (default: the one with the lower k).
+
+    Returns (x, y, k): tip / l and the branch index k (0 = the branch through alpha = 0).
+    Uses :func:`softarm_env.elastica.clamp_fast.stable_branch_state` (exact closed form).
+    """
+    r = float(load_ratio)
+    a = float(alpha)
+    if r <= 1.0:
+        st = stable_branch_state(r, a)
+        return float(st.x), float(st.y), 0
+    a_s = float(snap_angle_fast(r))
+    k_lo = math.ceil((a - a_s) / TWO_PI - 1e-12)
+    k_hi = math.floor((a + a_s) / TWO_PI + 1e-12)
+    best = None
+    for k in range(k_lo, k_hi + 1):
+        ak = a - TWO_PI * k
+        ak = min(max(ak, -a_s), a_s)
+        st = stable_branch_state(r, ak)
+        x, y = float(st.x), float(st.y)
+        if tip_xy_over_l is None:
+            return x, y, k
+        d = (x - tip_xy_over_l[0]) ** 2 + (y - tip_xy_over_l[1]) ** 2
+        if best is None or d < best[0]:
+            best = (d, x, y, k)
+    return best[1], best[2], best[3]
+
+
+def ballistic_landing(x, y, vx, vy, ground_y, gravity):
+    r"""Horizontal position [m] where a point mass released at (x, y) with (vx, vy) meets y = ground_y.
+
+    Free flight without drag: y + vy t - g t^2 / 2 = ground_y, the positive root
+    t = (vy + sqrt(vy^2 + 2 g (y - ground_y))) / g, then x + vx t. Needs y >= ground_y (else the
+    time is taken as 0).
+    """
+    h = max(y - ground_y, 0.0)
+    t = (vy + math.sqrt(vy * vy + 2.0 * gravity * h)) / gravity
+    return x + vx * t
+
+
+# ------------------------------------------------------------------------------------------------
+class SoftArmEnv(MujocoEnv, utils.EzPickle):
+    """Common base of SoftArmReach, SoftArmCatapult and SoftArmSleeve (not registered itself).
+
+    Subclasses build ``self.arm`` (an ``ArmModel``) before calling :meth:`_init_base`, and implement
+    ``_apply_action(action)``, ``_observe()``, ``_task_step(action) -> (reward, terminated,
+    info)``, ``_reset_task() -> None`` and ``_reset_info()``.
+    """
+
+    metadata = {"render_modes": list(RENDER_MODES)}
+
+    def _init_base(self, *, n_actions, obs_structure, frame_skip, render_mode, width, height, camera_name):
+        self.frame_skip = check_int("frame_skip", frame_skip, 1, 10_000)
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, RENDER_MODES)
+        check_int("width", width, 16, 8192)
+        check_int("height", height, 16, 8192)
+        m = self.arm.model
+        if camera_name is not None and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, camera_name) < 0:
+            names = [m.camera(i).name for i in range(m.ncam)]
+            raise ValueError(f"camera_name must be one of {names} or None, got {camera_name!r}")
+        self._n_actions = n_actions
+        self.observation_structure = dict(obs_structure)
+        n_obs = sum(self.observation_structure.values())
+        self._obs_slices = {}
+        i = 0
+        for key, n in self.observation_structure.items():
+            self._obs_slices[key] = slice(i, i + n)
+            i += n
+        obs_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
+        self._last_obs = np.zeros(n_obs, dtype=np.float32)
+        MujocoEnv.__init__(
+            self,
+            _arm_xml_path(),
+            self.frame_skip,
+            observation_space=obs_space,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+        )
+        self.metadata = {"render_modes": list(RENDER_MODES), "render_fps": int(np.round(1.0 / self.dt))}
+
+    # --- MujocoEnv hooks -------------------------------------------------------------------------
+    def _initialize_simulation(self):
+        m = self.arm.model
+        m.vis.global_.offwidth = max(m.vis.global_.offwidth, self.width)
+        m.vis.global_.offheight = max(m.vis.global_.offheight, self.height)
+        return m, self.arm.data
+
+    def _set_action_space(self):
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self._n_actions,), dtype=np.float32)
+        return self.action_space
+
+    def reset_model(self):
+        self._reset_task()
+        obs = self._observe()
+        self._last_obs = obs
+        return obs
+
+    def _get_reset_info(self):
+        info = self._reset_info()
+        info.update(dict.fromkeys(self._reward_keys, 0.0))
+        info["unstable"] = False
+        self._last_info = info
+        return dict(info)
+
+    # --- step --------------------------------------------------------------------------------------
+    def _check_action(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (self._n_actions,):
+            raise ValueError(f"action must have shape ({self._n_actions},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (no NaN or inf), got {a!r}")
+        return np.clip(a, -1.0, 1.0)
+
+    def step(self, action):
+        a = self._check_action(action)
+        self._apply_action(a)
+        self.arm.step(self.frame_skip)
+        if self.arm.is_unstable():
+            # Keep the vector env alive: report, end the episode, and let reset rebuild the state.
+            info = self._unstable_info()
+            info["unstable"] = True
+            return self._last_obs.copy(), 0.0, True, False, info
+        reward, terminated, info = self._task_step(a)
+        obs = self._observe()
+        self._last_obs = obs
+        info["unstable"] = False
+        self._last_info = info
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, False, info
+
+    def _unstable_info(self):
+        # The last finite diagnostics, with every reward term zero (the reward is 0).
+        info = dict(self._last_info)
+        info.update(dict.fromkeys(self._reward_keys, 0.0))
+        return info
+
+    # --- rendering ---------------------------------------------------------------------------------
+    def render(self):
+        try:
+            return MujocoEnv.render(self)
+        except Exception as err:  # GL context creation failed: say what to install
+            msg = str(err)
+            if any(s in msg.lower() for s in ("gl", "context", "display", "egl", "osmesa")) or isinstance(
+                err, (ImportError, AttributeError, OSError)
+            ):
+                raise RuntimeError(f"rendering with render_mode={self.render_mode!r} failed ({err}): {OSMESA_HINT}") from err
+            raise
+
+    # --- helpers for subclasses --------------------------------------------------------------------
+    @staticmethod
+    def _snap_angle(load_ratio):
+        """alpha_s [rad] for P/Pcr > 1, +inf otherwise (no snap-back)."""
+        return float(snap_angle_fast(load_ratio)) if load_ratio > 1.0 else math.inf
+
+
+def check_load_ratio_value(name, value):
+    return check_number(name, value, 0.0, MAX_LOAD_RATIO, low_open=True)

@@ -1,0 +1,391 @@
+r"""SoftArmCatapult-v0: throwing a mass with the snap-back instability of an elastic arm."""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+from gymnasium import utils
+
+from ..elastica import energy_difference, energy_release
+from ..models import ArmModel, ArmParams, Damping
+from ..models.backends import resolve_backend
+from ..models.params import PRESETS
+from .base import (
+    TWO_PI,
+    SoftArmEnv,
+    ballistic_landing,
+    branch_prediction,
+    check_load_ratio_value,
+    check_number,
+    check_range,
+    check_choice,
+    check_int,
+)
+
+__all__ = ["SoftArmCatapultEnv"]
+
+_ENERGY_TABLE_POINTS = 41
+
+
+@lru_cache(maxsize=64)
+def _energy_table(load_ratio):
+    """Delta E(alpha) / E_R on a uniform grid of [2 pi - alpha_s, alpha_s] (eq. 5.12-5.16), P/Pcr > 1."""
+    from ..elastica import snap_angle
+
+    a_s = snap_angle(load_ratio)
+    grid = np.linspace(TWO_PI - a_s, a_s, _ENERGY_TABLE_POINTS)
+    e_r = energy_release(load_ratio)
+    vals = np.array([energy_difference(load_ratio, float(a)) for a in grid]) / e_r
+    return grid, vals
+
+
+class SoftArmCatapultEnv(SoftArmEnv):
+    r"""
+    ## Description
+    An elastic strip (the short polycarbonate catapult of thesis ch. 7 by default) is clamped in a
+    motor-driven rotating clamp and carries a lumped mass at its free end, held by a releasable
+    weld. The load ratio P/Pcr exceeds 1, so when the clamp turns past the snap angle
+    alpha_s(P/Pcr) the rod snaps back onto the mirrored stable branch and releases the elastic
+    energy E_R (thesis ch. 4-5): a catapult. The agent turns the clamp (within the motor's speed
+    limit) and decides when to release the mass; the mass then flies ballistically until it reaches
+    the ground plane y = -`ground_depth` l. The goal is to throw it as far as possible in the +x
+    direction. A rigid arm with the same motor limit throws the mass at most at speed
+    `max_clamp_speed` l; the snap-back beats that (see ``softarm_env.baselines``).
+
+    Frames: x horizontal, y up, origin at the clamp; clamp angle alpha from the downward
+    vertical, counterclockwise (alpha = 0: hanging rod).
+
+    ## Action Space
+    `Box(-1, 1, (2,), float32)`.
+
+    | Num | Action          | Min | Max | Actuator    | Scaling (unit)                                   |
+    |-----|-----------------|-----|-----|-------------|--------------------------------------------------|
+    | 0   | clamp speed     | -1  | 1   | clamp_motor | velocity servo target a0 `max_clamp_speed` (rad/s) |
+    | 1   | release trigger | -1  | 1   | tip_weld    | releases the mass when a1 > `release_threshold` (irreversible) |
+
+    ## Observation Space
+    `Box(-inf, inf, (15,), float32)`; `env.observation_structure` gives the slices in this order.
+    Lengths are divided by l, speeds by sqrt(g l).
+
+    | Num   | Key                 | Observation                                                    | Unit |
+    |-------|---------------------|----------------------------------------------------------------|------|
+    | 0-1   | tip_position        | tip mass (x, y) / l                                            | -    |
+    | 2-3   | tip_velocity        | tip mass (vx, vy) / sqrt(g l)                                  | -    |
+    | 4-6   | clamp_angle         | cos alpha, sin alpha, alpha / pi                               | -    |
+    | 7     | clamp_velocity      | d alpha/dt / `max_clamp_speed`                                 | -    |
+    | 8     | clamp_moment        | M(0) / (P l), bending moment at the clamp (ccw +)              | -    |
+    | 9     | released            | 1 after the release, else 0                                    | -    |
+    | 10-11 | elastica_tip        | quasi-static tip (x, y) / l of the elastica at alpha, on the branch the rod is on | - |
+    | 12    | snap_margin         | (alpha_s - alpha) / pi, clipped to [-2, 2] (2 if P <= Pcr)     | -    |
+    | 13    | load_ratio          | P / Pcr                                                        | -    |
+    | 14    | landing_prediction  | x / l where the mass would land if released now (ballistic)    | -    |
+
+    ## Rewards
+    reward = reward_distance + reward_landing_shaping + reward_snap_shaping + reward_energy_shaping
+    + reward_ctrl (each term is in `info`; their sum is the reward exactly).
+
+    - *reward_distance*: at the landing step only, `distance_weight` x_land / l, x_land the
+      simulated landing abscissa (linear interpolation of the crossing of y = -`ground_depth` l).
+    - *reward_*_shaping*: potential-based, F = `shaping_gamma` Phi(s') - Phi(s), with Phi = 0 at a
+      terminal state (Ng et al. 1999: it does not change the optimal policy when `shaping_gamma`
+      equals the agent's discount). Potentials: landing `landing_shaping_weight` x_pred / l (the
+      ballistic landing point of the mass if released now); snap `-snap_shaping_weight`
+      |alpha_s - alpha| / pi before the release (0 after); energy `energy_shaping_weight`
+      Delta E(alpha) / E_R before the release (0 after), Delta E from ``energy_difference``
+      (alpha clipped to the bistable range [2 pi - alpha_s, alpha_s]).
+    - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
+
+    ## Starting State
+    Straight rod at rest, weld on, clamp angle alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`)
+    rad, load ratio P/Pcr ~ U(`load_ratio_range`) (the tip mass is set accordingly).
+
+    ## Episode End
+    Termination: the released mass reaches the ground plane, or the simulation diverges
+    (`info["unstable"] = True`; the next reset recovers). Truncation: the time limit,
+    `max_episode_steps` = 200 at registration (4 s with the default 0.02 s control step).
+
+    ## Arguments
+    | Parameter                | Type  | Default            | Unit  | Description |
+    |--------------------------|-------|--------------------|-------|-------------|
+    | `preset`                 | str   | `"catapult_short"` | -     | physical preset of ``softarm_env.models.PRESETS`` (material, section, length l) |
+    | `backend`                | str   | `"auto"`           | -     | rod backend: "auto", "flex" (MuJoCo 4) or "cable" (MuJoCo 3) |
+    | `n_elements`             | int   | `12`               | -     | bending elements over l (static tip error vs the elastica: 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
+    | `load_ratio_range`       | tuple | `(3.0, 3.0)`       | -     | P/Pcr sampled uniformly in this range at each reset, within (0, 25] |
+    | `max_clamp_speed`        | float | `2.0`              | rad/s | motor speed limit of the clamp |
+    | `release_threshold`      | float | `0.0`              | -     | action[1] above it releases the mass |
+    | `ground_depth`           | float | `2.0`              | l     | ground plane at y = -ground_depth l (must exceed 1) |
+    | `frame_skip`             | int   | `10`               | -     | physics steps per control step |
+    | `timestep`               | float | `0.002`            | s     | physics step |
+    | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
+    | `landing_shaping_weight` | float | `1.0`              | -     | weight of the landing-prediction potential |
+    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential |
+    | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential |
+    | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
+    | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
+    | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
+    | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array" or "depth_array" |
+    | `width`                  | int   | `480`              | px    | render width |
+    | `height`                 | int   | `480`              | px    | render height |
+    | `camera_name`            | str   | `"side"`           | -     | camera for rgb_array ("side" fixed, "track" follows the mass) |
+
+    ## Version History
+    * v0: initial version (flex rod, 12 elements, 2 ms physics step, 20 ms control step).
+    """
+
+    _reward_keys = (
+        "reward_distance",
+        "reward_landing_shaping",
+        "reward_snap_shaping",
+        "reward_energy_shaping",
+        "reward_ctrl",
+    )
+
+    def __init__(
+        self,
+        preset: str = "catapult_short",
+        backend: str = "auto",
+        n_elements: int = 12,
+        load_ratio_range: tuple = (3.0, 3.0),
+        max_clamp_speed: float = 2.0,
+        release_threshold: float = 0.0,
+        ground_depth: float = 2.0,
+        frame_skip: int = 10,
+        timestep: float = 0.002,
+        distance_weight: float = 1.0,
+        landing_shaping_weight: float = 1.0,
+        snap_shaping_weight: float = 0.0,
+        energy_shaping_weight: float = 0.0,
+        shaping_gamma: float = 0.99,
+        ctrl_cost_weight: float = 0.001,
+        reset_noise_scale: float = 0.05,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera_name: str | None = "side",
+    ):
+        kwargs = dict(locals())
+        kwargs.pop("self")
+        kwargs.pop("__class__", None)
+        utils.EzPickle.__init__(self, **kwargs)
+        check_choice("preset", preset, sorted(PRESETS))
+        resolve_backend(backend)
+        check_int("n_elements", n_elements, 2, 400)
+        lo, hi = check_range("load_ratio_range", load_ratio_range, 0.0, 25.0)
+        check_load_ratio_value("load_ratio_range[0]", lo)
+        self._load_ratio_range = (lo, hi)
+        self._max_speed = check_number("max_clamp_speed", max_clamp_speed, 0.0, 100.0, low_open=True)
+        self._release_threshold = check_number("release_threshold", release_threshold, -1.0, 1.0, high_open=True)
+        self._ground_depth = check_number("ground_depth", ground_depth, 1.0, 100.0, low_open=True)
+        check_number("timestep", timestep, 0.0, 0.05, low_open=True)
+        self._w_distance = check_number("distance_weight", distance_weight, 0.0)
+        self._w_landing = check_number("landing_shaping_weight", landing_shaping_weight, 0.0)
+        self._w_snap = check_number("snap_shaping_weight", snap_shaping_weight, 0.0)
+        self._w_energy = check_number("energy_shaping_weight", energy_shaping_weight, 0.0)
+        self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
+        self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
+        self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
+
+        # The model is built at the middle of the load range; resets change only the tip mass.
+        r_mid = 0.5 * (lo + hi)
+        params = ArmParams.from_load_ratio(r_mid, preset=preset, damping=Damping.fe_model())
+        self.arm = ArmModel(
+            params, backend=backend, n_elements=n_elements, slide="locked", clamp_control="velocity", timestep=timestep
+        )
+        m = self.arm.model
+        self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
+        tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
+        self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 6)
+        self._tip_mass0 = float(m.body_mass[self._tip_body])
+        self._tip_inertia0 = m.body_inertia[self._tip_body].copy()
+        self._ell = params.length
+        self._g = params.gravity
+        self._pcr = params.critical_load
+        self._vscale = math.sqrt(self._g * self._ell)
+        self._ground_y = -self._ground_depth * self._ell
+        self._load_ratio = r_mid
+        self._alpha_s = self._snap_angle(r_mid)
+        self._released = False
+        self._landed = False
+        self._phi_parts = (0.0, 0.0, 0.0)
+        self._prev_tip = np.zeros(2)
+        self._pred = (0.0, -1.0, 0)
+        self._init_base(
+            n_actions=2,
+            obs_structure={
+                "tip_position": 2,
+                "tip_velocity": 2,
+                "clamp_angle": 3,
+                "clamp_velocity": 1,
+                "clamp_moment": 1,
+                "released": 1,
+                "elastica_tip": 2,
+                "snap_margin": 1,
+                "load_ratio": 1,
+                "landing_prediction": 1,
+            },
+            frame_skip=frame_skip,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+        )
+
+    # ------------------------------------------------------------------------------------------
+    @property
+    def load_ratio(self):
+        """P/Pcr of the current episode."""
+        return self._load_ratio
+
+    @property
+    def snap_angle(self):
+        """alpha_s [rad] of the current episode (inf if P <= Pcr)."""
+        return self._alpha_s
+
+    @property
+    def arm_length(self):
+        return self._ell
+
+    @property
+    def ground_y(self):
+        return self._ground_y
+
+    @property
+    def max_clamp_speed(self):
+        return self._max_speed
+
+    def _set_load_ratio(self, r):
+        m = self.arm.model
+        mass = r * self._pcr / self._g
+        m.body_mass[self._tip_body] = mass
+        m.body_inertia[self._tip_body] = self._tip_inertia0 * (mass / self._tip_mass0)
+        self._load_ratio = r
+        self._alpha_s = self._snap_angle(r)
+
+    def _reset_task(self):
+        lo, hi = self._load_ratio_range
+        # P/Pcr ~ U(lo, hi) (degenerate when lo == hi); alpha0 ~ U(-noise, noise) [rad].
+        r = float(self.np_random.uniform(lo, hi)) if hi > lo else lo
+        alpha0 = float(self.np_random.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0
+        self._set_load_ratio(r)
+        self.arm.reset(alpha=alpha0)
+        self._released = False
+        self._landed = False
+        self._landing_x = 0.0
+        self._prev_tip = self.arm.tip_position()
+        self._update_features()
+        self._phi_parts = self._potential_parts()
+
+    def _apply_action(self, a):
+        self.arm.set_clamp_target(a[0] * self._max_speed)
+        if not self._released and a[1] > self._release_threshold:
+            self.arm.release_tip()
+            # Free flight exactly ballistic: drop the (Rayleigh) damping of the tip dofs.
+            self.arm.model.dof_damping[self._tip_dofs] = 0.0
+            self._released = True
+        self._prev_tip = self.arm.tip_position()
+
+    def _update_features(self):
+        arm = self.arm
+        self._tip = arm.tip_position()
+        self._vel = arm.tip_velocity()
+        self._alpha = arm.clamp_angle()
+        ell = self._ell
+        self._pred = branch_prediction(self._load_ratio, self._alpha, self._tip / ell)
+        self._land_pred = ballistic_landing(
+            self._tip[0], self._tip[1], self._vel[0], self._vel[1], self._ground_y, self._g
+        )
+
+    def _observe(self):
+        ell = self._ell
+        a = self._alpha
+        margin = 2.0 if not math.isfinite(self._alpha_s) else min(max((self._alpha_s - a) / math.pi, -2.0), 2.0)
+        return np.array(
+            [
+                self._tip[0] / ell,
+                self._tip[1] / ell,
+                self._vel[0] / self._vscale,
+                self._vel[1] / self._vscale,
+                math.cos(a),
+                math.sin(a),
+                a / math.pi,
+                self.arm.clamp_velocity() / self._max_speed,
+                self.arm.clamp_moment() / (self._load_ratio * self._pcr * ell),
+                1.0 if self._released else 0.0,
+                self._pred[0],
+                self._pred[1],
+                margin,
+                self._load_ratio,
+                self._land_pred / ell,
+            ],
+            dtype=np.float32,
+        )
+
+    def _task_step(self, a):
+        self._update_features()
+        terms = dict.fromkeys(self._reward_keys, 0.0)
+        if self._released and not self._landed and self._tip[1] <= self._ground_y:
+            (x0, y0), (x1, y1) = self._prev_tip, self._tip
+            frac = (y0 - self._ground_y) / (y0 - y1) if y0 > y1 else 1.0
+            self._landing_x = float(x0 + (x1 - x0) * min(max(frac, 0.0), 1.0))
+            self._landed = True
+            terms["reward_distance"] = self._w_distance * self._landing_x / self._ell
+        # One potential per shaping term, so that each is reported on its own.
+        new = self._potential_parts()
+        old = self._phi_parts
+        self._phi_parts = new
+        terms["reward_landing_shaping"] = self._gamma * new[0] - old[0]
+        terms["reward_snap_shaping"] = self._gamma * new[1] - old[1]
+        terms["reward_energy_shaping"] = self._gamma * new[2] - old[2]
+        terms["reward_ctrl"] = -self._w_ctrl * float(a[0]) ** 2
+        reward = 0.0
+        for v in terms.values():
+            reward += v
+        info = self._info()
+        info.update(terms)
+        return reward, self._landed, info
+
+    def _potential_parts(self):
+        """(landing, snap, energy) potentials; they sum to ``_potential()``."""
+        if self._landed:
+            return (0.0, 0.0, 0.0)
+        landing = self._w_landing * self._land_pred / self._ell
+        snap = energy = 0.0
+        if not self._released:
+            if self._w_snap and math.isfinite(self._alpha_s):
+                snap = -self._w_snap * abs(self._alpha_s - self._alpha) / math.pi
+            if self._w_energy and self._load_ratio > 1.0:
+                grid, vals = _energy_table(round(self._load_ratio, 6))
+                energy = self._w_energy * float(np.interp(self._alpha, grid, vals))
+        return (landing, snap, energy)
+
+    def _info(self):
+        arm = self.arm
+        ell = self._ell
+        pred = np.array([self._pred[0] * ell, self._pred[1] * ell])
+        err = float(np.hypot(*(self._tip - pred)))
+        return {
+            "tip_position": self._tip.copy(),
+            "tip_velocity": self._vel.copy(),
+            "clamp_angle": self._alpha,
+            "clamp_velocity": arm.clamp_velocity(),
+            "outer_length": ell,
+            "clamp_moment": arm.clamp_moment(),
+            "load_ratio": self._load_ratio,
+            "snap_angle": self._alpha_s,
+            "released": self._released,
+            "landed": self._landed,
+            "landing_distance": self._landing_x / ell if self._landed else 0.0,
+            "landing_prediction": self._land_pred / ell,
+            "elastica_tip": pred,
+            "elastica_branch": self._pred[2],
+            # Verification pair (meaningful while the mass is attached: the analysis' load case).
+            "verification_tip_sim": self._tip.copy(),
+            "verification_tip_elastica": pred,
+            "verification_error": err / ell,
+        }
+
+    def _reset_info(self):
+        return self._info()

@@ -1,0 +1,415 @@
+r"""SoftArmReach-v0: the elastica compass with a controllable arm length (reaching at optimal lengths)."""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+from gymnasium import utils
+from scipy.interpolate import CubicSpline
+
+from ..elastica import optimal_arm
+from ..elastica.clamp_fast import stable_branch_state
+from ..models import ArmModel, ArmParams, Damping
+from ..models.backends import resolve_backend
+from ..models.params import PRESETS
+from .base import (
+    SoftArmEnv,
+    branch_prediction,
+    check_choice,
+    check_int,
+    check_number,
+    check_range,
+)
+
+__all__ = ["SoftArmReachEnv", "optimal_arm_table"]
+
+TARGET_MODES = ("workspace", "optimal")
+_N_OPTIMAL_NODES = 11
+
+
+@lru_cache(maxsize=8)
+def optimal_arm_table(phi_lo, phi_hi):
+    r"""Cubic splines in phi of the optimal arm of eq. (5.9) on [phi_lo, phi_hi] within [pi/4, pi].
+
+    Returns (length(phi), radius(phi), alpha(phi)): l* sqrt(P/B), r_max sqrt(P/B) and the clamp
+    angle alpha* [rad], from ``softarm_env.elastica.optimal_arm`` at 11 Chebyshev-spaced nodes
+    (~2 s, once per process). Interpolation error < 1e-3 relative on [pi/4, 3 pi/4] (the curves
+    are smooth there; the kink at 0.794 pi must not lie inside the range).
+    """
+    k = np.arange(_N_OPTIMAL_NODES)
+    nodes = 0.5 * (phi_lo + phi_hi) - 0.5 * (phi_hi - phi_lo) * np.cos(math.pi * k / (_N_OPTIMAL_NODES - 1))
+    arms = [optimal_arm(float(p)) for p in nodes]
+    return (
+        CubicSpline(nodes, [a.arm_length for a in arms]),
+        CubicSpline(nodes, [a.radius for a in arms]),
+        CubicSpline(nodes, [a.alpha for a in arms]),
+    )
+
+
+class SoftArmReachEnv(SoftArmEnv):
+    r"""
+    ## Description
+    The elastica compass of thesis ch. 4-5 with a variable arm length. A polycarbonate strip
+    slides through a feed sleeve carried by a motor-driven rotating clamp, so both the clamp angle
+    alpha and the protruding length l in [`length_range`] are controlled; a mass m hangs at the
+    tip. For a fixed weight P = m g and stiffness B the load ratio P/Pcr = 4 P l^2 / (pi^2 B) grows
+    with l, so the length decides how the arm bends. The task is to bring the tip mass to a target
+    and hold it there. Targets are sampled where a stable equilibrium with an allowed length puts
+    the tip (`target_mode="workspace"`), or near the largest radial reach r_max(phi) of their
+    direction, reachable only with lengths near the optimum of eq. (5.9) (`target_mode="optimal"`:
+    reaching at optimal arm lengths; `info` gives the analytical optimum (alpha*, l*)). Lengths with
+    P > Pcr can snap back when alpha passes alpha_s(P/Pcr): this is simulated, not forbidden.
+
+    Frames: x horizontal, y up, origin at the clamp (sleeve exit); alpha from the downward
+    vertical, counterclockwise. L = `length_range`[1] is the length unit of the observations.
+
+    ## Action Space
+    `Box(-1, 1, (2,), float32)`.
+
+    | Num | Action      | Min | Max | Actuator    | Scaling (unit) |
+    |-----|-------------|-----|-----|-------------|----------------|
+    | 0   | clamp speed | -1  | 1   | clamp_motor | velocity servo target a0 `max_clamp_speed` (rad/s) |
+    | 1   | feed speed  | -1  | 1   | feed_motor  | velocity servo target a1 `max_feed_speed` (m/s), cut to keep l in `length_range` |
+
+    ## Observation Space
+    `Box(-inf, inf, (20,), float32)`; `env.observation_structure` gives the slices in this order.
+
+    | Num   | Key            | Observation                                                        | Unit |
+    |-------|----------------|--------------------------------------------------------------------|------|
+    | 0-1   | tip_position   | tip mass (x, y) / L                                                | -    |
+    | 2-3   | tip_velocity   | tip velocity / sqrt(g L)                                           | -    |
+    | 4-6   | clamp_angle    | cos alpha, sin alpha, alpha / pi                                   | -    |
+    | 7     | clamp_velocity | d alpha/dt / `max_clamp_speed`                                     | -    |
+    | 8     | outer_length   | l / L                                                              | -    |
+    | 9     | length_rate    | dl/dt / `max_feed_speed`                                           | -    |
+    | 10-11 | target         | target (x, y) / L                                                  | -    |
+    | 12-13 | target_error   | (target - tip) / L                                                 | -    |
+    | 14-15 | elastica_tip   | quasi-static tip of the elastica at (alpha, l), on the branch the rod is on, / L | - |
+    | 16-17 | elastica_error | (target - elastica tip) / L                                        | -    |
+    | 18    | snap_margin    | (alpha_s(l) - abs(alpha)) / pi, clipped to [-2, 2] (2 if P <= Pcr) | -    |
+    | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
+
+    ## Rewards
+    reward = reward_distance + reward_shaping + reward_ctrl + reward_success (all in `info`;
+    their sum is the reward exactly).
+
+    - *reward_distance*: `-distance_weight` |tip - target| / L.
+    - *reward_shaping*: potential-based, `shaping_weight` (`shaping_gamma` Phi(s') - Phi(s)) with
+      Phi = -|elastica tip(alpha, l) - target| / L (the analytical prediction at the current clamp
+      angle and length) and Phi = 0 at a terminal state; it leaves the optimal policy unchanged
+      when `shaping_gamma` equals the agent's discount (Ng et al. 1999).
+    - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
+    - *reward_success*: `success_bonus` at the step that succeeds.
+
+    Success (`info["is_success"]`): |tip - target| < `success_tolerance` and tip speed <
+    `success_speed`.
+
+    ## Starting State
+    Straight rod at rest, alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`) rad, l0 ~
+    U(`length_range`). Target: workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi,
+    min(0.95 alpha_s(l_t), pi)), side ~ U{-1, +1}; the target is the stable elastica tip at
+    (side alpha_t, l_t). Optimal mode: phi ~ U(`optimal_phi_range`), side ~ U{-1, +1}; the target
+    is (1 - `optimal_margin`) r_max(phi) in direction side phi.
+
+    ## Episode End
+    Termination: success (if `terminate_on_success`), or divergence (`info["unstable"]`).
+    Truncation: `max_episode_steps` = 200 at registration (4 s with the 0.02 s control step).
+
+    ## Arguments
+    | Parameter              | Type  | Default                                  | Unit  | Description |
+    |------------------------|-------|------------------------------------------|-------|-------------|
+    | `preset`               | str   | `"catapult_short"`                       | -     | material and section preset (its length is replaced by the range) |
+    | `backend`              | str   | `"auto"`                                 | -     | rod backend: "auto", "flex" or "cable" |
+    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error ~1-3 % l) |
+    | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
+    | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
+    | `target_mode`          | str   | `"workspace"`                            | -     | "workspace" or "optimal" |
+    | `optimal_phi_range`    | tuple | `(0.7853981633974483, 2.356194490192345)` | rad  | target directions in optimal mode, within [pi/4, 0.79 pi] |
+    | `optimal_margin`       | float | `0.02`                                   | -     | target radius = (1 - margin) r_max(phi) |
+    | `success_tolerance`    | float | `0.01`                                   | m     | distance for success |
+    | `success_speed`        | float | `0.05`                                   | m/s   | tip speed for success |
+    | `terminate_on_success` | bool  | `True`                                   | -     | end the episode at success |
+    | `max_clamp_speed`      | float | `2.0`                                    | rad/s | clamp motor speed limit |
+    | `max_feed_speed`       | float | `0.2`                                    | m/s   | feed motor speed limit |
+    | `tip_damping_ratio`    | float | `0.5`                                    | -     | zeta of the tip damper of eq. (12.3) |
+    | `frame_skip`           | int   | `10`                                     | -     | physics steps per control step |
+    | `timestep`             | float | `0.002`                                  | s     | physics step |
+    | `distance_weight`      | float | `1.0`                                    | -     | weight of the distance term |
+    | `shaping_weight`       | float | `1.0`                                    | -     | weight of the elastica shaping |
+    | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
+    | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
+    | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
+    | `reset_noise_scale`    | float | `0.05`                                   | rad   | half-width of the initial clamp-angle noise |
+    | `render_mode`          | str   | `None`                                   | -     | None, "human", "rgb_array" or "depth_array" |
+    | `width`                | int   | `480`                                    | px    | render width |
+    | `height`               | int   | `480`                                    | px    | render height |
+    | `camera_name`          | str   | `"side"`                                 | -     | "side" (fixed) or "track" |
+
+    ## Version History
+    * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
+      step, 20 ms control step).
+    """
+
+    _reward_keys = ("reward_distance", "reward_shaping", "reward_ctrl", "reward_success")
+
+    def __init__(
+        self,
+        preset: str = "catapult_short",
+        backend: str = "auto",
+        n_elements: int = 10,
+        load_length: float = 0.1,
+        length_range: tuple = (0.2, 0.42),
+        target_mode: str = "workspace",
+        optimal_phi_range: tuple = (0.7853981633974483, 2.356194490192345),
+        optimal_margin: float = 0.02,
+        success_tolerance: float = 0.01,
+        success_speed: float = 0.05,
+        terminate_on_success: bool = True,
+        max_clamp_speed: float = 2.0,
+        max_feed_speed: float = 0.2,
+        tip_damping_ratio: float = 0.5,
+        frame_skip: int = 10,
+        timestep: float = 0.002,
+        distance_weight: float = 1.0,
+        shaping_weight: float = 1.0,
+        shaping_gamma: float = 0.99,
+        ctrl_cost_weight: float = 0.01,
+        success_bonus: float = 10.0,
+        reset_noise_scale: float = 0.05,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera_name: str | None = "side",
+    ):
+        kwargs = dict(locals())
+        kwargs.pop("self")
+        kwargs.pop("__class__", None)
+        utils.EzPickle.__init__(self, **kwargs)
+        check_choice("preset", preset, sorted(PRESETS))
+        resolve_backend(backend)
+        check_int("n_elements", n_elements, 2, 400)
+        self._load_length = check_number("load_length", load_length, 0.0, 10.0, low_open=True)
+        l_min, l_max = check_range("length_range", length_range, 0.0, 10.0, allow_equal=False)
+        if l_min <= 0.0:
+            raise ValueError(f"length_range must have l_min > 0 [m], got {length_range!r}")
+        self._mode = check_choice("target_mode", target_mode, TARGET_MODES)
+        self._phi_range = check_range("optimal_phi_range", optimal_phi_range, math.pi / 4, 0.79 * math.pi)
+        self._margin = check_number("optimal_margin", optimal_margin, 0.0, 0.5)
+        self._tol = check_number("success_tolerance", success_tolerance, 0.0, low_open=True)
+        self._v_tol = check_number("success_speed", success_speed, 0.0, low_open=True)
+        if not isinstance(terminate_on_success, (bool, np.bool_)):
+            raise ValueError(f"terminate_on_success must be True or False, got {terminate_on_success!r}")
+        self._terminate_on_success = bool(terminate_on_success)
+        self._w_speed = check_number("max_clamp_speed", max_clamp_speed, 0.0, 100.0, low_open=True)
+        self._v_feed = check_number("max_feed_speed", max_feed_speed, 0.0, 100.0, low_open=True)
+        zeta = check_number("tip_damping_ratio", tip_damping_ratio, 0.0, 10.0)
+        check_number("timestep", timestep, 0.0, 0.05, low_open=True)
+        self._w_dist = check_number("distance_weight", distance_weight, 0.0)
+        self._w_shape = check_number("shaping_weight", shaping_weight, 0.0)
+        self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
+        self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
+        self._bonus = check_number("success_bonus", success_bonus)
+        self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
+
+        base = PRESETS[preset]
+        bending = base.bending_stiffness
+        tip_mass = bending / (base.gravity * self._load_length**2)
+        l_mid = 0.5 * (l_min + l_max)
+        h = l_mid / (n_elements + 0.5)
+        params = base.replace(length=l_mid, tip_mass=tip_mass, damping=Damping(1e-2, 5e-3, zeta), name=f"{preset}_reach")
+        self._length_range = (l_min, l_max)
+        self._ell_ref = l_max
+        self._g = params.gravity
+        self._load = params.load
+        self._bending = bending
+        self._vscale = math.sqrt(self._g * l_max)
+        self.arm = ArmModel(
+            params,
+            backend=backend,
+            n_elements=n_elements,
+            slide="feed",
+            clamp_control="velocity",
+            feed_control="velocity",
+            rod_length=l_max + 2.0 * h,
+            timestep=timestep,
+        )
+        if self._mode == "optimal":
+            lengths, _, _ = optimal_arm_table(*self._phi_range)
+            need = [float(lengths(p)) * self._load_length for p in np.linspace(*self._phi_range, 33)]
+            if min(need) < l_min or max(need) > l_max:
+                raise ValueError(
+                    f"length_range must contain the optimal lengths [{min(need):.4g}, {max(need):.4g}] m of "
+                    f"optimal_phi_range {self._phi_range!r} for load_length {self._load_length} m; got {length_range!r}"
+                )
+        self._target = np.zeros(2)
+        self._opt = (0.0, l_mid)
+        self._phi = 0.0
+        self._init_base(
+            n_actions=2,
+            obs_structure={
+                "tip_position": 2,
+                "tip_velocity": 2,
+                "clamp_angle": 3,
+                "clamp_velocity": 1,
+                "outer_length": 1,
+                "length_rate": 1,
+                "target": 2,
+                "target_error": 2,
+                "elastica_tip": 2,
+                "elastica_error": 2,
+                "snap_margin": 1,
+                "load_ratio": 1,
+            },
+            frame_skip=frame_skip,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+        )
+
+    # ------------------------------------------------------------------------------------------
+    def load_ratio_at(self, length):
+        """P/Pcr = 4 P l^2 / (pi^2 B) at outer length ``length`` [m]."""
+        return 4.0 * self._load * length * length / (math.pi**2 * self._bending)
+
+    @property
+    def target(self):
+        return self._target.copy()
+
+    @property
+    def length_range(self):
+        return self._length_range
+
+    @property
+    def optimal_configuration(self):
+        """(alpha* [rad], l* [m]) for the current target (see the class docstring)."""
+        return self._opt
+
+    def _sample_target(self):
+        rng = self.np_random
+        l_min, l_max = self._length_range
+        side = 1.0 if rng.uniform() < 0.5 else -1.0  # side ~ U{-1, +1}
+        if self._mode == "workspace":
+            ell = float(rng.uniform(l_min, l_max))  # l_t ~ U(length_range)
+            r = self.load_ratio_at(ell)
+            a_hi = min(0.95 * self._snap_angle(r), math.pi)
+            alpha = float(rng.uniform(0.15 * math.pi, a_hi))  # alpha_t ~ U(0.15 pi, a_hi)
+            st = stable_branch_state(r, alpha)
+            self._target = np.array([side * float(st.x) * ell, float(st.y) * ell])
+            self._opt = (side * alpha, ell)
+        else:
+            phi = float(rng.uniform(*self._phi_range))  # phi ~ U(optimal_phi_range)
+            lengths, radii, alphas = optimal_arm_table(*self._phi_range)
+            radius = (1.0 - self._margin) * float(radii(phi)) * self._load_length
+            self._target = np.array([side * radius * math.sin(phi), -radius * math.cos(phi)])
+            self._opt = (side * float(alphas(phi)), float(lengths(phi)) * self._load_length)
+
+    def _reset_task(self):
+        rng = self.np_random
+        l_min, l_max = self._length_range
+        alpha0 = float(rng.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0  # U(-s, s) rad
+        ell0 = float(rng.uniform(l_min, l_max))  # l0 ~ U(length_range)
+        self._sample_target()
+        self.arm.reset(alpha=alpha0, length=ell0)
+        self._success = False
+        self._update_features()
+        self._phi = self._potential()
+
+    def _apply_action(self, a):
+        self.arm.set_clamp_target(a[0] * self._w_speed)
+        ell = self.arm.outer_length()
+        dt = self.dt
+        l_min, l_max = self._length_range
+        v = min(max(a[1] * self._v_feed, (l_min - ell) / dt), (l_max - ell) / dt)
+        self.arm.set_feed_target(v)
+
+    def _update_features(self):
+        arm = self.arm
+        self._tip = arm.tip_position()
+        self._vel = arm.tip_velocity()
+        self._alpha = arm.clamp_angle()
+        self._ell = max(arm.outer_length(), 1e-6)
+        self._r = min(max(self.load_ratio_at(self._ell), 1e-9), 25.0)
+        px, py, k = branch_prediction(self._r, self._alpha, self._tip / self._ell)
+        self._pred = np.array([px * self._ell, py * self._ell])
+        self._branch = k
+        self._dist = float(np.hypot(*(self._tip - self._target)))
+
+    def _potential(self):
+        return -float(np.hypot(*(self._pred - self._target))) / self._ell_ref
+
+    def _observe(self):
+        L = self._ell_ref
+        a = self._alpha
+        a_s = self._snap_angle(self._r)
+        margin = 2.0 if not math.isfinite(a_s) else min(max((a_s - abs(a)) / math.pi, -2.0), 2.0)
+        t, p, tg = self._tip, self._pred, self._target
+        return np.array(
+            [
+                t[0] / L, t[1] / L,
+                self._vel[0] / self._vscale, self._vel[1] / self._vscale,
+                math.cos(a), math.sin(a), a / math.pi,
+                self.arm.clamp_velocity() / self._w_speed,
+                self._ell / L,
+                self.arm.outer_length_rate() / self._v_feed,
+                tg[0] / L, tg[1] / L,
+                (tg[0] - t[0]) / L, (tg[1] - t[1]) / L,
+                p[0] / L, p[1] / L,
+                (tg[0] - p[0]) / L, (tg[1] - p[1]) / L,
+                margin,
+                self._r,
+            ],
+            dtype=np.float32,
+        )
+
+    def _task_step(self, a):
+        self._update_features()
+        speed = float(np.hypot(*self._vel))
+        success = self._dist < self._tol and speed < self._v_tol
+        terminated = success and self._terminate_on_success
+        phi_new = 0.0 if terminated else self._potential()
+        terms = {
+            "reward_distance": -self._w_dist * self._dist / self._ell_ref,
+            "reward_shaping": self._w_shape * (self._gamma * phi_new - self._phi),
+            "reward_ctrl": -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
+            "reward_success": self._bonus if success else 0.0,
+        }
+        self._phi = phi_new
+        self._success = success
+        reward = 0.0
+        for v in terms.values():
+            reward += v
+        info = self._info()
+        info.update(terms)
+        return reward, terminated, info
+
+    def _info(self):
+        arm = self.arm
+        alpha_opt, ell_opt = self._opt
+        return {
+            "tip_position": self._tip.copy(),
+            "tip_velocity": self._vel.copy(),
+            "clamp_angle": self._alpha,
+            "clamp_velocity": arm.clamp_velocity(),
+            "outer_length": self._ell,
+            "clamp_moment": arm.clamp_moment(),
+            "feed_force": arm.feed_force(),
+            "load_ratio": self._r,
+            "target": self._target.copy(),
+            "distance": self._dist,
+            "final_error": self._dist,
+            "is_success": bool(self._success),
+            "optimal_alpha": alpha_opt,
+            "optimal_length": ell_opt,
+            "length_error_vs_optimal": abs(self._ell - ell_opt) / ell_opt,
+            "elastica_tip": self._pred.copy(),
+            "elastica_branch": self._branch,
+            "verification_tip_sim": self._tip.copy(),
+            "verification_tip_elastica": self._pred.copy(),
+            "verification_error": float(np.hypot(*(self._tip - self._pred))) / self._ell,
+        }
+
+    def _reset_info(self):
+        return self._info()

@@ -1,0 +1,350 @@
+r"""``ArmModel``: the compiled MuJoCo arm with named physics queries (no magic indices).
+
+Frames and signs (the analysis' conventions, DESIGN.md):
+* world x horizontal, y up, z = normal of the motion plane; origin at the clamp point (= sleeve exit);
+* clamp angle alpha = hinge qpos [rad], from the downward vertical, counterclockwise;
+* sleeve inclination (Part II) = pi - alpha;
+* outer length l = slide qpos [m], the rod length outside the sleeve exit;
+* clamp moment M(0) [N m]: the bending moment of the rod at the clamp, B psi'(0), counterclockwise
+  positive, as in ``softarm_env.elastica._elliptic`` (there M(0)/(P l) = -x_tip/l in statics). It is
+  read from the clamp motor's torque tau: M(0) = -tau (the clamp, sleeve and carriage inertias are
+  centred on the hinge axis, so this is exact in statics and in slow motion). tau is the servo law
+  evaluated at the end-of-step state, which is what the implicit (discrete) integrator applied; the
+  ``clamp_torque`` sensor of the model is the explicit, start-of-step value;
+* feed force [N]: the force of the feed motor on the rod along the outward sleeve axis.
+
+Typical use (what the environments do)::
+
+    arm = ArmModel(ArmParams.from_load_ratio(3.0), slide="locked", clamp_control="position")
+    arm.reset(alpha=0.0)
+    arm.set_clamp_target(0.5)          # rad (position servo) or rad/s (velocity servo)
+    arm.step(10)                       # 10 physics steps of arm.timestep
+    x, y = arm.tip_position()          # m
+    arm.clamp_moment(); arm.clamp_angle(); arm.outer_length(); arm.feed_force()
+    arm.release_tip()                  # throw: deactivate the tip weld
+    arm.check()                        # raises SimulationDiverged on NaN / MuJoCo instability
+
+``arm.model`` / ``arm.data`` are the raw ``MjModel`` / ``MjData``; every id and address used by
+the queries is looked up by name once, in the constructor. ``step`` is a bare loop over
+``mujoco.mj_step`` (plus one damping update per step only when the tip damper of eq. 12.3 is on
+and the length can change), so the per-step Python overhead is negligible.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from .builder import build_spec
+from .params import ArmParams
+
+__all__ = ["ArmModel", "SimulationDiverged"]
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation became non-finite or MuJoCo reported an instability."""
+
+
+class ArmModel:
+    """Compiled arm model. Construct with ArmParams and the keyword arguments of ``build_spec``."""
+
+    def __init__(self, params: ArmParams, **build_kwargs):
+        self.params = params
+        self.spec, self.layout = build_spec(params, **build_kwargs)
+        self.model = self.spec.compile()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.backend = self.layout["backend"]
+        self.n_elements = self.layout["n_elements"]
+        self.element_length = self.layout["h"]
+        self.slide_mode = self.layout["slide"]
+        self.clamp_control = self.layout["clamp_control"]
+        self.feed_control = self.layout["feed_control"]
+        self.timestep = float(m.opt.timestep)
+
+        def jid(name):
+            return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+
+        self._hinge_qadr = m.jnt_qposadr[jid("clamp_hinge")]
+        self._hinge_dadr = m.jnt_dofadr[jid("clamp_hinge")]
+        self._has_slide = jid("sleeve_slide") >= 0  # removed in slide="locked"
+        self._slide_qadr = m.jnt_qposadr[jid("sleeve_slide")] if self._has_slide else None
+        self._slide_dadr = m.jnt_dofadr[jid("sleeve_slide")] if self._has_slide else None
+        tip_j = jid("tip_free")
+        self._tip_qadr = m.jnt_qposadr[tip_j]
+        self._tip_dadr = m.jnt_dofadr[tip_j]
+        self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
+        self._clamp_act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "clamp_motor")
+        self._feed_act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "feed_motor")  # -1 if locked
+        self._tip_eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "tip_weld")
+        self._lock_eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "slide_lock")
+
+        def sensor_adr(name):
+            return m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)]
+
+        self._s_clamp_torque = sensor_adr("clamp_torque")
+        self._s_feed_force = sensor_adr("feed_force") if self._has_slide else None
+        self._s_tip_pos = sensor_adr("tip_pos")
+        self._s_tip_vel = sensor_adr("tip_vel")
+        self._rod_bodies = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in self.layout["vertex_bodies"]]
+        )
+        self._rod_last = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.layout["last_body"])
+
+        # Sleeve channel (see builder): vertex i sits at sleeve x = l - offset_i + q_x,i, and its
+        # transverse slide q_y,i feels the potential k(x) q_y^2 / 2 of a tapered channel.
+        chan = self.layout["channel_bodies"]
+
+        def qadr(name):
+            return m.jnt_qposadr[jid(name)]
+
+        def dadr(name):
+            return m.jnt_dofadr[jid(name)]
+
+        self._has_channel = len(chan) > 0
+        self._channel_x = np.array([qadr(f"{b}_x") for b in chan], dtype=int)
+        self._channel_y = np.array([qadr(f"{b}_y") for b in chan], dtype=int)
+        self._channel_xdof = np.array([dadr(f"{b}_x") for b in chan], dtype=int)
+        self._channel_yjnt = np.array([jid(f"{b}_y") for b in chan], dtype=int)
+        n_pts = self.layout["n_points"]
+        idx = np.array([int(b.rsplit("_", 1)[1]) for b in chan], dtype=int)
+        self._channel_offset = (n_pts - 1 - idx) * self.element_length
+        # Stiffness inside: 1e3 bending-element stiffnesses B/h^3, so the inner rod stays straight
+        # to ~1e-3 of the transverse load scale; the taper spans the exit, x in [-h, h].
+        self.channel_stiffness = 1e3 * params.bending_stiffness / self.element_length**3
+        self.configurational_force_on = True
+        self._exit_moment = 0.0
+        self._configurational_force = 0.0
+        self._tip_mass = float(m.body_subtreemass[self._tip_body])
+
+        # Mass-proportional Rayleigh damping, A m, on the translational dofs of rod vertices and tip.
+        a_ray = self.layout["rayleigh_mass"]
+        for b in self._rod_bodies:
+            for j in range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]):
+                if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE:
+                    m.dof_damping[m.jnt_dofadr[j]] += a_ray * m.body_mass[b]
+        self._tip_base_damping = a_ray * m.body_mass[self._tip_body]
+        self._tip_ratio = params.damping.tip_ratio
+        self._update_tip_damper()
+        self._ell_for_damper = None
+        self.ell0 = params.length
+        self.reset()
+
+    # ----------------------------------------------------------------------------------------------
+    # State
+    def reset(self, alpha=0.0, length=None):
+        """Straight rod at rest at clamp angle ``alpha`` [rad] and outer length ``length`` [m]."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        ell = self.ell0 if length is None else float(length)
+        if not (0.0 <= ell <= self.layout["rod_length"]):
+            raise ValueError(f"length must be in [0, {self.layout['rod_length']:.4g}] m, got {length!r}")
+        if self.slide_mode == "locked" and abs(ell - self.ell0) > 1e-12:
+            raise ValueError(f"length must equal l = {self.ell0} m with slide='locked', got {length!r}")
+        d.qpos[self._hinge_qadr] = alpha
+        tip = ell * np.array([math.sin(alpha), -math.cos(alpha), 0.0])
+        d.qpos[self._tip_qadr : self._tip_qadr + 3] = tip
+        d.eq_active[self._tip_eq] = 1
+        d.ctrl[self._clamp_act] = alpha if self.clamp_control == "position" else 0.0
+        if self._has_slide:
+            d.qpos[self._slide_qadr] = ell
+            d.eq_active[self._lock_eq] = 0
+            d.ctrl[self._feed_act] = ell if self.feed_control == "position" else 0.0
+        if self._has_channel:
+            self._update_channel()
+        self._update_tip_damper(ell)
+        mujoco.mj_forward(m, d)
+
+    def step(self, n=1):
+        """Advance ``n`` physics steps."""
+        m, d = self.model, self.data
+        if self._has_slide:
+            damper = self._tip_ratio > 0.0
+            for _ in range(n):
+                if damper:
+                    self._update_tip_damper(d.qpos[self._slide_qadr])
+                if self._has_channel:
+                    self._update_channel()
+                mujoco.mj_step(m, d)
+        else:
+            for _ in range(n):
+                mujoco.mj_step(m, d)
+
+    def _update_channel(self):
+        """Channel and exit of the sleeve, evaluated before each step.
+
+        Channel: a transverse spring k(x) on each vertex's y slide (normal to the sleeve axis),
+        k = k_in inside (x <= -h), 0 outside (x >= h), k_in (1 - sin(pi x / 2h)) / 2 in between:
+        the inner rod is held straight without friction (no axial force). Exit: the configurational
+        force M_e^2 / (2B) (thesis eq. 10.27) pushes the rod outwards along the slide, with M_e the
+        moment about the exit of the force that the tip mass exerts on the rod end,
+        F = m (g - a_tip) - c v_tip (the rod itself is light, as in the massless-rod model of
+        ch. 12). A discrete channel cannot produce this force by itself: its restraint acts on
+        vertices, so between vertex crossings it does no work on sliding.
+        """
+        m, d = self.model, self.data
+        a = self.element_length
+        x = d.qpos[self._slide_qadr] - self._channel_offset + d.qpos[self._channel_x]
+        u = np.clip(x / a, -1.0, 1.0)
+        m.jnt_stiffness[self._channel_yjnt] = 0.5 * self.channel_stiffness * (1.0 - np.sin(0.5 * np.pi * u))
+        if self.configurational_force_on and d.eq_active[self._tip_eq]:
+            self._exit_moment = self._end_moment()
+            f = self._exit_moment**2 / (2.0 * self.params.bending_stiffness)
+        else:
+            self._exit_moment = 0.0
+            f = 0.0
+        d.qfrc_applied[self._slide_dadr] = f
+        self._configurational_force = f
+
+    def _end_moment(self):
+        # Moment about the exit (the origin) of the force the tip mass exerts on the rod end.
+        d = self.data
+        ta = self._tip_dadr
+        mass = self._tip_mass
+        acc = d.qacc[ta : ta + 2] if self.time > 0.0 else 0.0
+        vel = d.qvel[ta : ta + 2]
+        c = self.model.dof_damping[ta] - self._tip_base_damping
+        fx = mass * (0.0 - acc[0] if self.time > 0.0 else 0.0) - c * vel[0]
+        fy = mass * (-self.params.gravity - (acc[1] if self.time > 0.0 else 0.0)) - c * vel[1]
+        px, py = d.xpos[self._rod_last, 0], d.xpos[self._rod_last, 1]
+        return float(px * fy - py * fx)
+
+    def exit_moment(self):
+        """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes)."""
+        return self._exit_moment if self._has_channel else self.clamp_moment()
+
+    def configurational_force(self):
+        """Outward axial force M_e^2 / (2B) [N] applied at the sleeve exit in the last step (sleeve modes)."""
+        return self._configurational_force
+
+    def _update_tip_damper(self, ell=None):
+        """Tip dofs damping = A m + c(l), c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at h."""
+        c = 0.0
+        if self._tip_ratio > 0.0:
+            ell = self.params.length if ell is None else max(float(ell), self.element_length)
+            c = self.params.tip_damper(ell)
+        self.model.dof_damping[self._tip_dadr : self._tip_dadr + 3] = self._tip_base_damping + c
+
+    def set_tip_damping_ratio(self, zeta):
+        """Change the damping ratio zeta of the tip damper of eq. (12.3) (>= 0)."""
+        if not (isinstance(zeta, (int, float)) and math.isfinite(zeta) and zeta >= 0):
+            raise ValueError(f"zeta must be a finite number >= 0, got {zeta!r}")
+        self._tip_ratio = float(zeta)
+        self.params = self.params.replace(damping=dataclasses.replace(self.params.damping, tip_ratio=float(zeta)))
+        self._update_tip_damper(self.outer_length())
+
+    def save_state(self):
+        """Full integration state (qpos, qvel, act, ctrl, eq_active, warm start...)."""
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.data, state, spec)
+        return state
+
+    def restore_state(self, state):
+        mujoco.mj_setState(self.model, self.data, np.asarray(state, float), mujoco.mjtState.mjSTATE_INTEGRATION)
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self):
+        return float(self.data.time)
+
+    # ----------------------------------------------------------------------------------------------
+    # Actuation
+    def set_clamp_target(self, value):
+        """Clamp servo target: angle [rad] (position mode) or angular velocity [rad/s] (velocity mode)."""
+        self.data.ctrl[self._clamp_act] = value
+
+    def set_feed_target(self, value):
+        """Feed servo target: outer length [m] (position mode) or its rate [m/s] (velocity mode)."""
+        if self.slide_mode != "feed":
+            raise ValueError(f"set_feed_target needs slide='feed', the model has slide={self.slide_mode!r}")
+        self.data.ctrl[self._feed_act] = value
+
+    def release_tip(self):
+        """Deactivate the tip weld: the mass flies free (throws)."""
+        self.data.eq_active[self._tip_eq] = 0
+
+    def tip_attached(self):
+        return bool(self.data.eq_active[self._tip_eq])
+
+    # ----------------------------------------------------------------------------------------------
+    # Queries (world frame, SI units)
+    def tip_position(self):
+        """(x, y) of the tip mass [m]."""
+        a = self._s_tip_pos
+        return self.data.sensordata[a : a + 2].copy()
+
+    def tip_velocity(self):
+        """(vx, vy) of the tip mass [m/s]."""
+        a = self._s_tip_vel
+        return self.data.sensordata[a : a + 2].copy()
+
+    def rod_end_position(self):
+        """(x, y) of the rod's last vertex [m] (equals the tip position while the tip is welded)."""
+        return self.data.xpos[self._rod_last, :2].copy()
+
+    def clamp_angle(self):
+        """alpha [rad], hinge angle from the downward vertical, ccw."""
+        return float(self.data.qpos[self._hinge_qadr])
+
+    def clamp_velocity(self):
+        return float(self.data.qvel[self._hinge_dadr])
+
+    def _servo_force(self, act, qadr, dadr):
+        # The discrete integrator applies actuator feedback implicitly, at the end-of-step state,
+        # which is the state after mj_step; the "jointactuatorfrc" sensor is evaluated before the
+        # step (explicit), and differs by kp h qdot (a bias of kp h omega in steady rotation).
+        m, d = self.model, self.data
+        f = m.actuator_gainprm[act, 0] * d.ctrl[act] + m.actuator_biasprm[act, 1] * d.qpos[qadr]
+        f += m.actuator_biasprm[act, 2] * d.qvel[dadr]
+        lo, hi = m.actuator_forcerange[act]
+        return float(min(max(f, lo), hi))
+
+    def clamp_torque(self):
+        """Torque of the clamp motor on the hinge [N m], ccw positive, as applied in the last step."""
+        return self._servo_force(self._clamp_act, self._hinge_qadr, self._hinge_dadr)
+
+    def clamp_moment(self):
+        """M(0) [N m], bending moment at the clamp (ccw positive) = -(clamp motor torque)."""
+        return -self.clamp_torque()
+
+    def outer_length(self):
+        """l [m], rod length outside the sleeve exit (slide qpos; the constant l when locked)."""
+        return float(self.data.qpos[self._slide_qadr]) if self._has_slide else self.ell0
+
+    def outer_length_rate(self):
+        """dl/dt [m/s] (0 when locked)."""
+        return float(self.data.qvel[self._slide_dadr]) if self._has_slide else 0.0
+
+    def feed_force(self):
+        """Feed motor force on the rod along the outward sleeve axis [N] (0 unless slide='feed')."""
+        if self.slide_mode != "feed":
+            return 0.0
+        return self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr)
+
+    def rod_shape(self):
+        """(n, 2) positions [m] of the free rod vertices from the clamp side to the end."""
+        return self.data.xpos[self._rod_bodies, :2].copy()
+
+    def out_of_plane(self):
+        """Largest |z| [m] of the rod vertices and the tip mass (0 for planar motion)."""
+        z = self.data.xpos[self._rod_bodies, 2]
+        return float(max(np.abs(z).max(), abs(self.data.xpos[self._tip_body, 2])))
+
+    def is_unstable(self):
+        """True if the state is non-finite or MuJoCo flagged a bad acceleration (it auto-resets then)."""
+        d = self.data
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            return True
+        return d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+
+    def check(self):
+        """Raise SimulationDiverged if ``is_unstable()``."""
+        if self.is_unstable():
+            raise SimulationDiverged(
+                f"simulation diverged at t = {self.time:.4g} s (backend {self.backend}, "
+                f"{self.n_elements} elements, timestep {self.timestep} s): non-finite state or bad acceleration"
+            )
