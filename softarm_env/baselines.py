@@ -148,3 +148,42 @@ class ElasticaReachPolicy:
         a0 = np.clip(self.angle_gain * (alpha_t - alpha) / u._w_speed, -1.0, 1.0)
         a1 = np.clip(self.length_gain * (ell_t - ell) / u._v_feed, -1.0, 1.0)
         return np.array([a0, a1], dtype=np.float32)
+
+
+def sleeve_equilibrium_angle(p):
+    r"""Inverse of p_eq(alpha) (thesis ch. 13): alpha = 2 arcsin( sn(K(1/2) - sqrt(p) | 1/2) / sqrt 2 ).
+
+    From p_eq = [K(1/2) - F(arcsin(sqrt 2 sin(alpha/2)) | 1/2)]^2 (see
+    ``softarm_env.elastica.sleeve_static.sleeve_equilibrium_load``); p is clipped to
+    [0, K(1/2)^2] so that alpha lies in [0, pi/2].
+    """
+    from scipy import special
+
+    k_half = float(special.ellipk(0.5))
+    w = min(max(math.sqrt(max(p, 0.0)), 0.0), k_half)
+    sn = float(special.ellipj(k_half - w, 0.5)[0])
+    return 2.0 * math.asin(min(sn / math.sqrt(2.0), 1.0))
+
+
+class SleeveHoldPolicy:
+    """Tilt the sleeve towards the angle whose equilibrium load p_eq is the current load, with feedback.
+
+    alpha_cmd = alpha_eq( p(l) (1 + k_l (l/l0 - target) + k_v (dl/dt)/sqrt(g l0)) ): a longer or
+    outward-moving rod asks for a larger p_eq, i.e. a more upright sleeve, which lets gravity pull
+    it back in (and the reverse). The sleeve speed command is k_a (alpha_cmd - alpha), saturated.
+    """
+
+    def __init__(self, env, length_gain=1.5, rate_gain=1.0, angle_gain=8.0, target=1.0):
+        u = env.unwrapped
+        self._sl = u._obs_slices
+        self._speed = u._w_speed
+        self.length_gain, self.rate_gain, self.angle_gain, self.target = length_gain, rate_gain, angle_gain, target
+
+    def __call__(self, obs):
+        lam = float(obs[self._sl["length_ratio"]][0])
+        rate = float(obs[self._sl["length_rate"]][0])
+        alpha = float(obs[self._sl["sleeve_angle"]][2]) * math.pi
+        p_now = float(obs[self._sl["load"]][0])
+        scale = 1.0 + self.length_gain * (lam - self.target) + self.rate_gain * rate
+        a_cmd = sleeve_equilibrium_angle(p_now * max(scale, 0.0))
+        return np.array([np.clip(self.angle_gain * (a_cmd - alpha) / self._speed, -1.0, 1.0)], dtype=np.float32)

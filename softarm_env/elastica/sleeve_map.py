@@ -10,8 +10,9 @@ ejection (it would land in a window); it
 
 1. runs a coarse geometric grid p_eq(alpha) * 1.25^k and takes the highest injecting load p_a that
    is followed by at least three ejecting grid loads;
-2. scans [p_a, 1.25^2 p_a] with relative step ``scan_step`` (0.25 %, finer than the injection gaps
-   found just below p_tr, ~1 %) and takes the highest injecting load p_in and the next load p_out;
+2. scans [p_a, 1.25 p_a] (plus four steps) with relative step ``scan_step`` (0.25 %, finer than
+   the injection gaps found just below p_tr, ~1 %) and takes the highest injecting load p_in and
+   the next load p_out;
 3. bisects as eqs. (13.4)-(13.5): p^(j) = (p_max,in + p_min,out)/2, stopping when
    |p^(k) - p^(k-1)| / p^(k-1) < rtol (5e-4).
 
@@ -38,16 +39,21 @@ _COARSE_FACTOR = 1.25
 
 
 def _chunk_codes(args):
-    ps, alphas, zeta, lam_in, lam_out, tau_max = args
+    ps, alphas, zeta, lam_in, lam_out, tau_max, rtol = args
     one = np.ones_like(ps)
     prm = _sr._Params(1.0 / ps, one, one, np.cos(alphas), np.sin(alphas), zeta * one)
-    res = _sr.integrate_batch(prm, lam_in=lam_in, lam_out=lam_out, t_max=tau_max)
+    res = _sr.integrate_batch(prm, lam_in=lam_in, lam_out=lam_out, t_max=tau_max, rtol=rtol, atol=rtol * 1e-2)
     return res.termination, res.energy_residual_max
 
 
 def release_codes(ps, alphas, damping_ratio, *, length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                  injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=False, desc="releases"):
-    """Termination codes and energy residuals of releases at paired (p, alpha) arrays."""
+                  injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=False, desc="releases",
+                  rtol=1e-8):
+    """Termination codes and energy residuals of releases at paired (p, alpha) arrays.
+
+    ``rtol`` is the integrator's relative tolerance: 1e-8 gives the same p_tr at 15-60 deg as 1e-9
+    (to all digits) in 0.6 times the steps, with energy residuals ~1e-7.
+    """
     ps, alphas = (a.ravel() for a in np.broadcast_arrays(np.asarray(ps, float), np.asarray(alphas, float)))
     n = ps.size
     if processes is None:
@@ -60,7 +66,7 @@ def release_codes(ps, alphas, damping_ratio, *, length_ratio=DEFAULT_LENGTH_RATI
     if progress and n_chunks == 1 and n > 1:
         n_chunks = min(n, 4)
     chunks = [c for c in np.array_split(order, n_chunks) if c.size]
-    jobs = [(ps[c], alphas[c], float(damping_ratio), injection_ratio, length_ratio, tau_max) for c in chunks]
+    jobs = [(ps[c], alphas[c], float(damping_ratio), injection_ratio, length_ratio, tau_max, rtol) for c in chunks]
     codes = np.empty(n, dtype=int)
     resid = np.empty(n)
     bar = None
@@ -105,7 +111,8 @@ class ReleaseMap:
 
 
 def release_map(alphas, ps, damping_ratio=DEFAULT_DAMPING_RATIO, *, length_ratio=DEFAULT_LENGTH_RATIO,
-                tau_max=DEFAULT_TAU_MAX, injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=True):
+                tau_max=DEFAULT_TAU_MAX, injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=True,
+                integration_rtol=1e-8):
     r"""Injection/ejection outcome of the sudden release over a grid (thesis Fig. 13.3).
 
     Parameters
@@ -115,6 +122,7 @@ def release_map(alphas, ps, damping_ratio=DEFAULT_DAMPING_RATIO, *, length_ratio
     damping_ratio : zeta >= 0 (default 0.04).
     processes : worker processes (default: all cores; batches under 48 releases run in-process).
     progress : show a tqdm bar.
+    integration_rtol : relative tolerance of the time integration.
 
     Returns
     -------
@@ -130,7 +138,7 @@ def release_map(alphas, ps, damping_ratio=DEFAULT_DAMPING_RATIO, *, length_ratio
     A, P = np.meshgrid(alphas, ps, indexing="ij")
     codes, resid = release_codes(P, A, zeta, length_ratio=length_ratio, tau_max=tau_max,
                                  injection_ratio=injection_ratio, processes=processes, progress=progress,
-                                 desc="release map")
+                                 desc="release map", rtol=integration_rtol)
     codes = codes.reshape(A.shape)
     return ReleaseMap(alphas, ps, zeta, _ejects(codes), codes, resid.reshape(A.shape))
 
@@ -156,13 +164,16 @@ def _check_alpha_zeta(alpha, damping_ratio):
 
 def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, scan_step=0.0025,
                     length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                    injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, full_output=False):
+                    injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, full_output=False,
+                    integration_rtol=1e-8):
     r"""Transition load p_tr(alpha): above it every sudden release ejects (thesis ch. 13, eq. 13.3).
 
     Algorithm in the module docstring (coarse grid, fine downward-safe scan, bisection of eqs.
-    13.4-13.5 to ``rtol``). With the default zeta = 0.04 it gives p_tr = 9.87 (15 deg),
-    3.74 (30 deg), 1.84 (45 deg), 0.946 (60 deg) within 1 %.
-    At alpha = 0 the rod stays straight and slides in for every load: p_tr = inf.
+    13.4-13.5 to ``rtol``). With the default zeta = 0.04 it gives p_tr = 9.865 (15 deg),
+    3.739 (30 deg), 1.840 (45 deg), 0.9458 (60 deg); the thesis prints 9.87, 3.74, 1.84, 0.946.
+    At alpha = 0 the rod stays straight and slides in for every load: p_tr = inf. At alpha = pi/2
+    gravity has no axial component and the outward configurational force ejects every loaded rod
+    (lambda never drops below 1; slowly for small p): p_tr = 0.
 
     Parameters
     ----------
@@ -171,11 +182,13 @@ def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, sc
     rtol : relative tolerance of eq. (13.5).
     scan_step : relative step of the fine scan.
     full_output : return a :class:`TransitionResult` instead of the float.
+    integration_rtol : relative tolerance of the time integration of each release.
     """
     alpha, zeta = _check_alpha_zeta(alpha, damping_ratio)
     rtol = check_finite("rtol", rtol, 0.0, 0.1, low_open=True)
     scan_step = check_finite("scan_step", scan_step, 0.0, 0.1, low_open=True)
-    kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes)
+    kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
+              rtol=integration_rtol)
     samples = []
 
     def run(ps):
@@ -184,9 +197,10 @@ def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, sc
         samples.extend(zip(ps.tolist(), ej.tolist()))
         return ej
 
-    if alpha == 0.0:
-        out = TransitionResult(alpha, zeta, math.inf, math.inf, math.inf, 0, samples)
-        return out if full_output else math.inf
+    if alpha == 0.0 or alpha == 0.5 * math.pi:
+        edge = math.inf if alpha == 0.0 else 0.0
+        out = TransitionResult(alpha, zeta, edge, edge, edge, 0, samples)
+        return out if full_output else edge
 
     base = max(sleeve_equilibrium_load(alpha), 0.05)
     ks = np.arange(-6, 15)
@@ -204,7 +218,8 @@ def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, sc
             break
         ks = ks + len(ks) // 2
     p_a = coarse[top]
-    n_fine = int(math.ceil(2.0 * math.log(_COARSE_FACTOR) / math.log1p(scan_step)))
+    # up to a few fine steps past the next coarse load, which ejects (as do the two after it)
+    n_fine = int(math.ceil(math.log(_COARSE_FACTOR) / math.log1p(scan_step))) + 4
     fine = p_a * (1.0 + scan_step) ** np.arange(n_fine + 1)
     ej = run(fine)
     inj = np.flatnonzero(~ej)
@@ -230,21 +245,26 @@ def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, sc
 
 def lowest_ejecting_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, p_min=None, p_max=None, rtol=5e-4,
                          scan_step=0.0025, length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                         injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=False):
+                         injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=False,
+                         integration_rtol=1e-8):
     r"""Lowest load that ejects, found by an upward scan of [p_min, p_max] and bisection of its edge.
 
     Below p_tr this is the lower edge of the first ejection window (at 15 and 20 degrees it lies well
     below p_tr); where there is no window it equals p_tr up to the scan and bisection tolerances.
     Defaults: p_min = p_eq(alpha)/2, p_max = transition_load(alpha, damping_ratio).
     The scan resolves windows wider than ``scan_step`` (relative); narrower ones may be missed.
-    Returns ``inf`` at alpha = 0 (never ejects).
+    Returns ``inf`` at alpha = 0 (never ejects) and 0 at alpha = pi/2 (always ejects).
     """
     alpha, zeta = _check_alpha_zeta(alpha, damping_ratio)
     if alpha == 0.0:
         return math.inf
+    if alpha == 0.5 * math.pi:
+        return 0.0
     kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes)
     if p_max is None:
-        p_max = transition_load(alpha, zeta, rtol=rtol, scan_step=scan_step, **kw) * (1.0 + scan_step)
+        p_max = transition_load(alpha, zeta, rtol=rtol, scan_step=scan_step, integration_rtol=integration_rtol,
+                                **kw) * (1.0 + scan_step)
+    kw["rtol"] = integration_rtol
     if p_min is None:
         p_min = max(0.5 * sleeve_equilibrium_load(alpha), 0.01)
     p_min = check_finite("p_min", p_min, 0.0, None, low_open=True)

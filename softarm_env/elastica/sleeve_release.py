@@ -32,16 +32,20 @@ Small-displacement regime (eqs. 12.6-12.9), switched in and out as the thesis do
     m y_bar'' = -m g sin alpha - 3 B y_bar / x_bar^3 - c y_bar',                          (12.9)
 
 the Lagrangian system of the energy 3 B y_bar^2 / (2 x_bar^3). The release starts in it (12.14).
+(The thesis needs it against the stiffening of its DAE near the straight rod; the reduced ODE has
+no such stiffness, and the tests show that the switching changes lambda(tau) by < 1e-4.)
 At each switch the mass state is continuous while ell and ell' jump (eq. 12.15); the jumps are
-reported. Switches are located to 1e-13 of the step by the dense output, with hysteresis coming
-from the two regimes' own ell (no chattering).
+reported. Switches are located on the dense output (to ~1e-10 in tau) with the switching function
+|y_bar| - x_bar/200 in both directions; the small regime is left as soon as a step ends outside
+the band.
 
 Outcome. Injection when lambda reaches ``injection_ratio`` (the rod then keeps sliding in: the
 axial pull of gravity beats the configurational force ~ p lambda^2); ejection when lambda reaches
 ``length_ratio`` (= l/ell0, the whole rod out of the sleeve) or when the tip reaches the fold of
 the admissible family, |phi| = phi_f = 0.5532 pi: past it no massless shape satisfies the sleeve
 balance, the sleeve force does net work outward for every ell (ell' diverges there), and the rod
-is thrown out.
+is thrown out. The default length_ratio 3 and injection_ratio 0.05 are not tuning knobs: the
+outcomes are the same for length_ratio 2..6 and injection_ratio 0.01..0.1 (0.2 misses rebounds).
 
 Energy balance (eq. 12.16): with E = m |r'|^2/2 + m g y + W (the regime's W) and D(t) the energy
 dissipated by the damper (integrated with the motion), the residual is
@@ -68,7 +72,7 @@ DEFAULT_TAU_MAX = 100.0
 ENERGY_TOLERANCE = 2e-4  # eq. (12.16)
 
 # Dormand-Prince 5(4) (Dormand & Prince 1980) with Shampine's dense output, as in scipy's RK45.
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+# (The right-hand side does not depend on time, so the nodes c_i are not needed.)
 _A = [
     [],
     [1 / 5],
@@ -192,13 +196,17 @@ def _events(Y, prm, large):
 
 
 def _dense(y_old, Q, h, theta):
-    """Dense-output state at fraction theta in [0, 1] of the step (per member)."""
-    powers = np.stack([theta, theta**2, theta**3, theta**4], axis=-1)  # (n, 4)
-    return y_old + h[:, None] * np.einsum("nij,nj->ni", Q, powers)
+    """Dense-output state at fraction theta in [0, 1] of the step (per member); Q: (n, 5, 4)."""
+    th = theta[:, None]
+    poly = ((Q[:, :, 3] * th + Q[:, :, 2]) * th + Q[:, :, 1]) * th + Q[:, :, 0]
+    return y_old + (h * theta)[:, None] * poly
 
 
-def _locate(fun, y_old, Q, h, lo_sign, iters=34):
-    """Bisection on the dense output for the first zero of fun(theta) in (0, 1]; fun(0) has sign lo_sign."""
+def _locate(fun, y_old, Q, h, lo_sign, iters=28):
+    """Bisection on the dense output for a zero of fun(theta) in (0, 1]; fun(0) has sign lo_sign.
+
+    28 halvings locate the event to 4e-9 of the step (~1e-10 in tau).
+    """
     lo = np.zeros(len(h))
     hi = np.ones(len(h))
     for _ in range(iters):
@@ -239,8 +247,9 @@ def integrate_batch(
     """Integrate n releases at once (each with its own time step). Units are those of ``prm``.
 
     ``t_max``, ``max_step`` are in the units of prm (seconds, or tau in dimensionless use);
-    ``lam_in`` / ``lam_out`` are outer lengths / ell0; ``switching=False`` never leaves the small
-    regime's initial phase... never uses it: the full regime is used from the first step.
+    ``lam_in`` / ``lam_out`` are outer lengths / ell0; ``switching=False`` never uses the small
+    regime (the full regime, exact also near the straight rod, from the first step).
+    Members are integrated with their own step sizes; finished members drop out of the batch.
     ``progress`` is an optional tqdm bar updated by the number of finished members.
     """
     n = len(prm.kw)

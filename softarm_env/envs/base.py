@@ -41,6 +41,8 @@ __all__ = [
     "SoftArmEnv",
     "branch_prediction",
     "ballistic_landing",
+    "SnapAngleTable",
+    "set_tip_mass",
     "check_number",
     "check_int",
     "check_range",
@@ -117,39 +119,99 @@ def check_bool(name, value):
 
 # ------------------------------------------------------------------------------------------------
 # Analytical helpers used inside step
-def branch_prediction(load_ratio, alpha, tip_xy_over_l=None):
+def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
     r"""Quasi-static tip (x/l, y/l) of the clamped elastica at clamp angle alpha, on the branch the rod is on.
 
-    For P <= Pcr there is one stable branch for every alpha (2 pi periodic). For P > Pcr the stable
-    branches are the primary one shifted by 2 pi k, each existing for |alpha - 2 pi k| <= alpha_s
-    (thesis ch. 4; a shift by 2 pi is the same configuration, psi_l -> psi_l + 2 pi). Between
-    2 pi k - ... the ranges of two neighbouring branches overlap (bistability, alpha in
-    [2 pi - alpha_s, alpha_s] + 2 pi k); the branch the rod is actually on is then the one whose
-    tip is nearest the simulated tip ``tip_xy_over_l`` (default: the one with the lower k).
+    For P <= Pcr there is one stable branch for every alpha. For P > Pcr the stable branches are
+    the primary one (through alpha = 0) shifted by 2 pi k, branch k existing for
+    |alpha - 2 pi k| <= alpha_s (thesis ch. 4; a shift by 2 pi is the same configuration with
+    psi_l -> psi_l + 2 pi, so branch k at alpha is the primary branch at alpha - 2 pi k). Where two
+    branches exist (bistability, e.g. alpha in [2 pi - alpha_s, alpha_s] after a snap-back) the
+    branch the rod is on is the one whose tip is nearest the simulated tip ``tip_xy_over_l``.
+    ``prefer`` (the branch of the previous step) is accepted without looking at the others when
+    its tip lies within ``accept`` (in l) of the simulated tip: the two coexisting tips are then
+    far apart, and this halves the cost inside step.
 
     Returns (x, y, k): tip / l and the branch index k (0 = the branch through alpha = 0).
-    Uses :func:`softarm_env.elastica.clamp_fast.stable_branch_state` (exact closed form).
+    Each candidate costs one :func:`softarm_env.elastica.clamp_fast.stable_branch_state` call
+    (exact closed form); a branch that does not exist at alpha raises there and is skipped.
     """
     r = float(load_ratio)
     a = float(alpha)
     if r <= 1.0:
         st = stable_branch_state(r, a)
         return float(st.x), float(st.y), 0
-    a_s = float(snap_angle_fast(r))
-    k_lo = math.ceil((a - a_s) / TWO_PI - 1e-12)
-    k_hi = math.floor((a + a_s) / TWO_PI + 1e-12)
+    k0 = math.floor(a / TWO_PI + 0.5)
+    cands = (k0, k0 - 1, k0 + 1) if a - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
+    if prefer is not None and prefer in cands:
+        cands = (prefer,) + tuple(k for k in cands if k != prefer)
     best = None
-    for k in range(k_lo, k_hi + 1):
+    for k in cands:
         ak = a - TWO_PI * k
-        ak = min(max(ak, -a_s), a_s)
-        st = stable_branch_state(r, ak)
+        if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
+            continue
+        try:
+            st = stable_branch_state(r, ak)
+        except ValueError:  # past the fold of branch k
+            continue
         x, y = float(st.x), float(st.y)
         if tip_xy_over_l is None:
             return x, y, k
         d = (x - tip_xy_over_l[0]) ** 2 + (y - tip_xy_over_l[1]) ** 2
+        if k == prefer and d < accept * accept:
+            return x, y, k
         if best is None or d < best[0]:
             best = (d, x, y, k)
     return best[1], best[2], best[3]
+
+
+def set_tip_mass(arm, mass):
+    """Change the tip mass of a compiled ArmModel in place (domain randomisation without recompiling).
+
+    Stop-gap until ``ArmModel`` offers it: scales the tip body's mass and inertia, and updates
+    what ArmModel derived from the mass (``params.tip_mass``, the cached ``_tip_mass`` used for the
+    configurational force, and the mass-proportional tip damping A m).
+    """
+    import dataclasses  # noqa: F401  (params.replace validates the new mass)
+
+    m = arm.model
+    body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
+    old = float(m.body_mass[body])
+    mass = float(mass)
+    m.body_mass[body] = mass
+    m.body_inertia[body] *= mass / old
+    arm.params = arm.params.replace(tip_mass=mass)
+    if hasattr(arm, "_tip_mass"):
+        arm._tip_mass = mass
+    if hasattr(arm, "_tip_base_damping"):
+        arm._tip_base_damping = arm.params.damping.rayleigh_mass * mass
+
+
+class SnapAngleTable:
+    r"""alpha_s(P/Pcr) [rad] for the observations, interpolated linearly in sigma = sqrt(P/Pcr - 1).
+
+    Built once from the vectorised ``snap_angle_fast`` on 1025 nodes of sigma in
+    [0, sqrt(r_max - 1)]; alpha_s is smooth in sigma (it starts like pi + c sigma), so the linear
+    interpolation error is below 1e-5 rad. A scalar query costs well under a microsecond-scale
+    numpy call. Returns inf for P/Pcr <= 1 (no fold).
+    """
+
+    def __init__(self, r_max=MAX_LOAD_RATIO, n=1025):
+        self._smax = math.sqrt(max(float(r_max), 1.0 + 1e-6) - 1.0)
+        sig = np.linspace(0.0, self._smax, n)
+        vals = np.asarray(snap_angle_fast(1.0 + np.maximum(sig, 1e-9) ** 2), float)
+        vals[0] = math.pi
+        self._vals = vals.tolist()
+        self._scale = (n - 1) / self._smax
+        self._n = n
+
+    def __call__(self, r):
+        if r <= 1.0:
+            return math.inf
+        pos = min(math.sqrt(r - 1.0) * self._scale, self._n - 1.000001)
+        i = int(pos)
+        f = pos - i
+        return self._vals[i] * (1.0 - f) + self._vals[i + 1] * f
 
 
 def ballistic_landing(x, y, vx, vy, ground_y, gravity):
@@ -229,7 +291,7 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         info.update(dict.fromkeys(self._reward_keys, 0.0))
         info["unstable"] = False
         self._last_info = info
-        return dict(info)
+        return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
 
     # --- step --------------------------------------------------------------------------------------
     def _check_action(self, action):
@@ -260,8 +322,10 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
 
     def _unstable_info(self):
         # The last finite diagnostics, with every reward term zero (the reward is 0).
-        info = dict(self._last_info)
+        info = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in self._last_info.items()}
         info.update(dict.fromkeys(self._reward_keys, 0.0))
+        if "is_success" in info:
+            info["is_success"] = False
         return info
 
     # --- rendering ---------------------------------------------------------------------------------

@@ -18,6 +18,7 @@ from .base import (
     SoftArmEnv,
     ballistic_landing,
     branch_prediction,
+    set_tip_mass,
     check_load_ratio_value,
     check_number,
     check_range,
@@ -198,8 +199,6 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
         tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
         self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 6)
-        self._tip_mass0 = float(m.body_mass[self._tip_body])
-        self._tip_inertia0 = m.body_inertia[self._tip_body].copy()
         self._ell = params.length
         self._g = params.gravity
         self._pcr = params.critical_load
@@ -257,10 +256,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         return self._max_speed
 
     def _set_load_ratio(self, r):
-        m = self.arm.model
-        mass = r * self._pcr / self._g
-        m.body_mass[self._tip_body] = mass
-        m.body_inertia[self._tip_body] = self._tip_inertia0 * (mass / self._tip_mass0)
+        set_tip_mass(self.arm, r * self._pcr / self._g)
         self._load_ratio = r
         self._alpha_s = self._snap_angle(r)
 
@@ -275,6 +271,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._landed = False
         self._landing_x = 0.0
         self._prev_tip = self.arm.tip_position()
+        self._pred = (0.0, -1.0, 0)
         self._update_features()
         self._phi_parts = self._potential_parts()
 
@@ -293,7 +290,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._vel = arm.tip_velocity()
         self._alpha = arm.clamp_angle()
         ell = self._ell
-        self._pred = branch_prediction(self._load_ratio, self._alpha, self._tip / ell)
+        self._pred = branch_prediction(self._load_ratio, self._alpha, self._tip / ell, prefer=self._pred[2])
         self._land_pred = ballistic_landing(
             self._tip[0], self._tip[1], self._vel[0], self._vel[1], self._ground_y, self._g
         )

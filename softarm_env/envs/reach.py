@@ -15,6 +15,7 @@ from ..models import ArmModel, ArmParams, Damping
 from ..models.backends import resolve_backend
 from ..models.params import PRESETS
 from .base import (
+    SnapAngleTable,
     SoftArmEnv,
     branch_prediction,
     check_choice,
@@ -218,7 +219,10 @@ class SoftArmReachEnv(SoftArmEnv):
         tip_mass = bending / (base.gravity * self._load_length**2)
         l_mid = 0.5 * (l_min + l_max)
         h = l_mid / (n_elements + 0.5)
-        params = base.replace(length=l_mid, tip_mass=tip_mass, damping=Damping(1e-2, 5e-3, zeta), name=f"{preset}_reach")
+        # The tip damper of eq. (12.3) is applied by this env once per control step (c depends on l,
+        # which the feed changes slowly); ArmModel's own per-physics-step update is left off.
+        params = base.replace(length=l_mid, tip_mass=tip_mass, damping=Damping(1e-2, 5e-3, 0.0), name=f"{preset}_reach")
+        self._zeta = zeta
         self._length_range = (l_min, l_max)
         self._ell_ref = l_max
         self._g = params.gravity
@@ -235,6 +239,11 @@ class SoftArmReachEnv(SoftArmEnv):
             rod_length=l_max + 2.0 * h,
             timestep=timestep,
         )
+        # The feed motor holds the rod, so the exit's configurational force M^2/(2B) only changes
+        # the feed force. ArmModel applies it explicitly from the tip acceleration of the previous
+        # step, which diverges at the loads of this task (reported to the models owner): off here.
+        if hasattr(self.arm, "configurational_force_on"):
+            self.arm.configurational_force_on = False
         if self._mode == "optimal":
             lengths, _, _ = optimal_arm_table(*self._phi_range)
             need = [float(lengths(p)) * self._load_length for p in np.linspace(*self._phi_range, 33)]
@@ -243,6 +252,15 @@ class SoftArmReachEnv(SoftArmEnv):
                     f"length_range must contain the optimal lengths [{min(need):.4g}, {max(need):.4g}] m of "
                     f"optimal_phi_range {self._phi_range!r} for load_length {self._load_length} m; got {length_range!r}"
                 )
+        import mujoco
+
+        m = self.arm.model
+        tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
+        self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 3)
+        self._tip_base_damping = m.dof_damping[self._tip_dofs].copy()
+        self._tip_mass = tip_mass
+        self._alpha_s = SnapAngleTable(min(self.load_ratio_at(l_max), 25.0))
+        self._branch = 0
         self._target = np.zeros(2)
         self._opt = (0.0, l_mid)
         self._phi = 0.0
@@ -314,6 +332,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._sample_target()
         self.arm.reset(alpha=alpha0, length=ell0)
         self._success = False
+        self._branch = 0
         self._update_features()
         self._phi = self._potential()
 
@@ -324,6 +343,10 @@ class SoftArmReachEnv(SoftArmEnv):
         l_min, l_max = self._length_range
         v = min(max(a[1] * self._v_feed, (l_min - ell) / dt), (l_max - ell) / dt)
         self.arm.set_feed_target(v)
+        # Tip damper c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at 0.05 l_max.
+        ell_d = max(ell, 0.05 * l_max)
+        c = 2.0 * self._zeta * math.sqrt(3.0 * self._tip_mass * self._bending / ell_d**3)
+        self.arm.model.dof_damping[self._tip_dofs] = self._tip_base_damping + c
 
     def _update_features(self):
         arm = self.arm
@@ -332,7 +355,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._alpha = arm.clamp_angle()
         self._ell = max(arm.outer_length(), 1e-6)
         self._r = min(max(self.load_ratio_at(self._ell), 1e-9), 25.0)
-        px, py, k = branch_prediction(self._r, self._alpha, self._tip / self._ell)
+        px, py, k = branch_prediction(self._r, self._alpha, self._tip / self._ell, prefer=self._branch)
         self._pred = np.array([px * self._ell, py * self._ell])
         self._branch = k
         self._dist = float(np.hypot(*(self._tip - self._target)))
@@ -343,7 +366,7 @@ class SoftArmReachEnv(SoftArmEnv):
     def _observe(self):
         L = self._ell_ref
         a = self._alpha
-        a_s = self._snap_angle(self._r)
+        a_s = self._alpha_s(self._r)
         margin = 2.0 if not math.isfinite(a_s) else min(max((a_s - abs(a)) / math.pi, -2.0), 2.0)
         t, p, tg = self._tip, self._pred, self._target
         return np.array(

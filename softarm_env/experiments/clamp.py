@@ -139,7 +139,7 @@ def detect_snap(alpha, clamp_moment, tip_acceleration, threshold=0.5):
     Scans the sign changes of M(0) in order; the first one with max |a_tip| / g > ``threshold``
     within the dynamic event around it is the snap. The snap angle is the clamp angle at the onset
     of that event: the last sample before the acceleration peak at which |a_tip| / g is still below
-    ``threshold`` / 10 (the rod leaves the quasi-static branch there; the clamp turns by only omega
+    ``threshold`` / 100 (the rod leaves the quasi-static branch there; the clamp turns by only omega
     times the jump duration meanwhile). Returns (snap_angle, index) or (None, None).
     """
     m = np.asarray(clamp_moment)
@@ -151,7 +151,7 @@ def detect_snap(alpha, clamp_moment, tip_acceleration, threshold=0.5):
         window = a[lo:hi]
         if window.size and window.max() > threshold:
             peak = lo + int(np.argmax(window))
-            quiet = np.flatnonzero(a[:peak] < 0.1 * threshold)
+            quiet = np.flatnonzero(a[:peak] < 0.01 * threshold)
             onset = int(quiet[-1]) if quiet.size else peak
             return float(alpha[onset]), onset
     return None, None
@@ -206,8 +206,19 @@ def rotate_clamp(
     v_prev = arm.tip_velocity()
     j = 0
     t0 = arm.time
+    # The clamp speed rises to omega with time constant T/2, so that the start does not kick the rod:
+    # target(t) = alpha_start + omega (t - tau (1 - exp(-t / tau))).
+    tau = 0.5 * T
+    n += int(math.ceil(tau / dt))
+    n_rec = n // k + 1
+    t = np.empty(n_rec)
+    alpha = np.empty(n_rec)
+    tip = np.empty((n_rec, 2))
+    moment = np.empty(n_rec)
+    accel = np.empty(n_rec)
     for i in range(n + 1):
-        arm.set_clamp_target(alpha_start + omega * (arm.time - t0 + dt))
+        s = arm.time - t0 + dt
+        arm.set_clamp_target(alpha_start + omega * (s - tau * (1.0 - math.exp(-s / tau))))
         arm.step()
         v = arm.tip_velocity()
         if i % k == 0 and j < n_rec:

@@ -190,11 +190,12 @@ def release_in_sleeve(
         if i % 200 == 0:
             arm.check()
             oop = max(oop, arm.out_of_plane())
-        if lam <= injection_ratio:
-            outcome = "injection"
-            break
-        if lam >= ejection_ratio:
-            outcome = "ejection"
+        if lam <= injection_ratio or lam >= ejection_ratio:
+            outcome = "injection" if lam <= injection_ratio else "ejection"
+            if i % k:
+                t.append(arm.time)
+                ell.append(lam)
+                tip.append(arm.tip_position() / ell0)
             break
     arm.check()
     oop = max(oop, arm.out_of_plane())

@@ -339,7 +339,8 @@ class ArmModel:
         d = self.data
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return True
-        return d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+        w = mujoco.mjtWarning
+        return any(d.warning[k].number > 0 for k in (w.mjWARN_BADQACC, w.mjWARN_BADQVEL, w.mjWARN_BADQPOS))
 
     def check(self):
         """Raise SimulationDiverged if ``is_unstable()``."""

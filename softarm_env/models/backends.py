@@ -17,7 +17,7 @@ BACKENDS = ("flex", "cable")
 
 #: Default number of bending elements over the length l. Chosen from the convergence study in
 #: tests/test_models_accuracy.py: the static tip error is then < 0.5 % of l up to P/Pcr = 8.
-DEFAULT_ELEMENTS = {"flex": 40, "cable": 40}
+DEFAULT_ELEMENTS = {"flex": 40, "cable": 24}
 
 
 def mujoco_major():

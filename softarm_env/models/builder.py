@@ -80,26 +80,28 @@ def _flex_rod_element(params, n_points, h, rod_mass_total, collide):
     return flex
 
 
-def _cable_rod_element(params, n_points, h, rod_mass_total, collide):
+def _cable_rod_element(params, n_points, h, rod_mass_total, timestep):
     root = ET.fromstring(asset_text("rod_cable.xml"))
     comp = root.find("./worldbody/body/composite")
     n_elem = n_points - 1
     comp.set("count", f"{n_points} 1 1")
-    comp.set("vertex", _fmt(_rod_points(n_points, h)))
+    comp.set("size", repr(float(n_elem * h)))
     for cfg in comp.find("plugin").findall("config"):
         if cfg.get("key") == "bend":
             cfg.set("value", repr(float(params.youngs_modulus)))
         elif cfg.get("key") == "twist":
-            cfg.set("value", repr(float(params.youngs_modulus / (2 * 1.38))))
+            cfg.set("value", repr(float(params.youngs_modulus / (2 * 1.38))))  # G = E / (2 (1 + nu)), nu = 0.38
     geom = comp.find("geom")
+    # Box half-sizes across the element: in-plane thickness first, width out of the plane.
     geom.set("size", _fmt([h / 2, params.thickness / 2, params.width / 2]))
     geom.set("mass", repr(float(rod_mass_total / n_elem)))
-    if collide:
-        geom.set("contype", "1")
-        geom.set("conaffinity", "1")
     joint = comp.find("joint")
-    # Stiffness-proportional Rayleigh damping of one bending hinge: B_R * k, k = B / h.
-    joint.set("damping", repr(float(params.damping.rayleigh_stiffness * params.bending_stiffness / h)))
+    k_bend = params.bending_stiffness / h  # rotational stiffness of one bending hinge [N m/rad]
+    # Stiffness-proportional Rayleigh damping of one hinge, B_R k; the plugin's bending force is
+    # explicit, so an armature 20 k dt^2 keeps the light elements stable at the step (found by
+    # trial: k dt^2 diverges within 0.2 s).
+    joint.set("damping", repr(float(params.damping.rayleigh_stiffness * k_bend)))
+    joint.set("armature", repr(float(20.0 * k_bend * timestep**2)))
     return comp, root.find("extension")
 
 
@@ -149,6 +151,10 @@ def build_spec(
     n = resolve_elements(n_elements, backend)
     if slide not in SLIDE_MODES:
         raise ValueError(f"slide must be one of {SLIDE_MODES}, got {slide!r}")
+    if backend == "cable" and slide != "locked":
+        # The sleeve channel acts on the translational dofs of the flex vertices; the cable's
+        # ball-jointed bodies have none.
+        raise ValueError(f"slide={slide!r} needs backend 'flex' (MuJoCo >= 4); the cable backend supports slide='locked'")
     for name, mode in (("clamp_control", clamp_control), ("feed_control", feed_control)):
         if mode not in CONTROL_MODES:
             raise ValueError(f"{name} must be one of {CONTROL_MODES}, got {mode!r}")
@@ -188,7 +194,7 @@ def build_spec(
         vertex_bodies = [f"rod_{i}" for i in range(2, n_points)]
         last_body = vertex_bodies[-1]
     else:
-        comp, extension = _cable_rod_element(params, n_points, h, rod_mass_total, collide)
+        comp, extension = _cable_rod_element(params, n_points, h, rod_mass_total, float(timestep))
         carriage.append(comp)
         scene.insert(0, extension)
         n_el = n_points - 1
@@ -196,11 +202,11 @@ def build_spec(
         last_body = "rodB_last"
 
     spec = mujoco.MjSpec.from_string(ET.tostring(scene, encoding="unicode"))
+    for eq in spec.equalities:  # the flexcomp's inextensibility row comes unnamed
+        if not eq.name:
+            eq.name = "rod_edges"
     spec.option.timestep = float(timestep)
     spec.option.gravity = [0.0, -params.gravity, 0.0]
-    if mujoco_major() < 4:
-        # MuJoCo 3 has no discrete integrator; the cable plugin is stable with implicitfast.
-        spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 
     # Slide: qpos = outer length. Body at q = ell, carriage root at x = ell - total.
     # Locked (Part I): the slide, its lock and the feed motor are removed, so the rod root is

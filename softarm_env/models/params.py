@@ -6,7 +6,7 @@ Units are SI throughout (m, kg, s, N, Pa). The strip bends in its weak direction
     Pcr = pi^2 B / (4 l^2)                          (Euler load of the clamped-free rod [N], eq. 3.26)
     P = m g                                         (tip dead load [N])
     load_ratio = P / Pcr                            (the only parameter of Part I, ch. 3-5)
-    p = m g l^2 / B = (4 / pi^2) P / Pcr            (dimensionless load of Part II, eq. 11.13)
+    p = m g l^2 / B = (pi^2 / 4) P / Pcr            (dimensionless load of Part II, eq. 11.13)
 
 where w is the strip width (out of the motion plane), t its thickness (in the plane), l the
 bending length (from the clamp point, or the sleeve exit, to the tip mass).
@@ -140,7 +140,7 @@ class ArmParams:
 
     @property
     def p(self):
-        """Dimensionless sleeve load p = m g l^2 / B [-] (eq. 11.13); p = (4/pi^2) P/Pcr."""
+        """Dimensionless sleeve load p = m g l^2 / B [-] (eq. 11.13); p = (pi^2/4) P/Pcr."""
         return self.load * self.length**2 / self.bending_stiffness
 
     @property

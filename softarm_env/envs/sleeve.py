@@ -1,0 +1,346 @@
+r"""SoftArmSleeve-v0: holding a rod in a frictionless sliding sleeve against the configurational force."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import pathlib
+from functools import lru_cache
+
+import numpy as np
+from gymnasium import utils
+from scipy.interpolate import CubicSpline
+
+from ..elastica.sleeve_static import sleeve_equilibrium_load
+from ..models import ArmModel, ArmParams, Damping
+from ..models.backends import resolve_backend
+from ..models.params import PRESETS
+from .base import SoftArmEnv, branch_prediction, set_tip_mass, check_int, check_number, check_range, check_choice
+
+__all__ = ["SoftArmSleeveEnv", "transition_load_table"]
+
+_N_PTR_NODES = 5
+# Loose settings of transition_load: the observation needs p_tr to ~2 %, not the thesis' 5e-4.
+_PTR_KW = dict(rtol=2e-2, scan_step=0.1, tau_max=30.0)
+
+
+def _cache_dir():
+    root = os.environ.get("SOFTARM_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "softarm_env"
+    )
+    return pathlib.Path(root)
+
+
+@lru_cache(maxsize=8)
+def transition_load_table(alpha_lo, alpha_hi, damping_ratio=0.04):
+    r"""Cubic spline of log p_tr(alpha) on [alpha_lo, alpha_hi] (sleeve inclination, rad).
+
+    Nodes: 5 Chebyshev points; values from ``softarm_env.elastica.sleeve_map.transition_load``
+    (thesis ch. 13) with rtol 2e-2. Each node costs seconds, so the values are cached on disk
+    (``$SOFTARM_CACHE`` or ``~/.cache/softarm_env``), keyed by the nodes, zeta and tolerances.
+    Returns a function alpha -> p_tr.
+    """
+    from ..elastica.sleeve_map import transition_load
+
+    k = np.arange(_N_PTR_NODES)
+    nodes = 0.5 * (alpha_lo + alpha_hi) - 0.5 * (alpha_hi - alpha_lo) * np.cos(math.pi * k / (_N_PTR_NODES - 1))
+    key = "ptr_" + "_".join(f"{v:.10f}" for v in (*nodes, damping_ratio)) + "_" + "_".join(f"{v}" for v in _PTR_KW.values())
+    path = _cache_dir() / f"p_tr_{hashlib.sha1(key.encode()).hexdigest()[:16]}.json"
+    values = None
+    try:
+        stored = json.loads(path.read_text())
+        if stored.get("key") == key:
+            values = stored["p_tr"]
+    except (OSError, ValueError, KeyError):
+        pass
+    if values is None:
+        values = [float(transition_load(float(a), damping_ratio, **_PTR_KW)) for a in nodes]
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps({"key": key, "p_tr": values}))
+            os.replace(tmp, path)
+        except OSError:
+            pass
+    spline = CubicSpline(nodes, np.log(values)) if alpha_hi > alpha_lo else None
+    v0 = values[0]
+    return (lambda a: float(np.exp(spline(min(max(a, alpha_lo), alpha_hi))))) if spline else (lambda a: v0)
+
+
+class SoftArmSleeveEnv(SoftArmEnv):
+    r"""
+    ## Description
+    Part II of the thesis (ch. 10-14): an elastic strip slides without friction in a sleeve whose
+    inclination alpha (from the upward vertical) is turned by a motor; a mass m is fixed at the
+    outer end. At the sleeve exit the bending moment M produces the outward configurational force
+    M^2/(2B), while the weight pulls the rod in. Released from straight at rest, the rod either
+    slides in (injection) or is thrown out (ejection); the transition load p_tr(alpha) of the
+    dimensionless load p = m g l0^2 / B separates the two (ch. 13), and the quasi-static
+    equilibrium p_eq(alpha) is unstable. The task: keep the outer length l near `target_length_ratio`
+    l0 by tilting the sleeve, neither injected nor ejected.
+
+    Frames: x horizontal, y up, origin at the sleeve exit; alpha from the upward vertical,
+    clockwise towards +x (alpha = pi - clamp angle, DESIGN.md).
+
+    ## Action Space
+    `Box(-1, 1, (1,), float32)`.
+
+    | Num | Action        | Min | Max | Actuator    | Scaling (unit) |
+    |-----|---------------|-----|-----|-------------|----------------|
+    | 0   | sleeve speed  | -1  | 1   | clamp_motor | d alpha/dt target a0 `max_sleeve_speed` (rad/s) |
+
+    ## Observation Space
+    `Box(-inf, inf, (16,), float32)`; `env.observation_structure` gives the slices in this order.
+
+    | Num   | Key             | Observation                                              | Unit |
+    |-------|-----------------|----------------------------------------------------------|------|
+    | 0     | length_ratio    | l / l0                                                   | -    |
+    | 1     | length_rate     | (dl/dt) / sqrt(g l0)                                     | -    |
+    | 2-4   | sleeve_angle    | cos alpha, sin alpha, alpha / pi                         | -    |
+    | 5     | sleeve_velocity | (d alpha/dt) / `max_sleeve_speed`                        | -    |
+    | 6-7   | tip_position    | tip (x, y) / l0                                          | -    |
+    | 8-9   | tip_velocity    | tip velocity / sqrt(g l0)                                | -    |
+    | 10    | load            | p(l) = m g l^2 / B, the load of the current outer length | -    |
+    | 11    | release_load    | p = m g l0^2 / B of the episode                          | -    |
+    | 12    | p_eq            | quasi-static equilibrium load p_eq(alpha) (0 for alpha outside [0, pi/2]) | - |
+    | 13    | p_tr            | transition load p_tr(alpha) (alpha clipped to `alpha_range`) | - |
+    | 14    | p_minus_p_eq    | p(l) - p_eq(alpha): distance to the sleeve equilibrium   | -    |
+    | 15    | elastica_error  | distance / l between the simulated tip and the clamped elastica at (l, alpha) | - |
+
+    ## Rewards
+    reward = reward_hold + reward_length + reward_ctrl + reward_termination (all in `info`; their
+    sum is the reward exactly).
+
+    - *reward_hold*: `hold_reward` for every step the rod is neither injected nor ejected.
+    - *reward_length*: `-length_weight` |l / l0 - `target_length_ratio`|.
+    - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
+    - *reward_termination*: `-termination_penalty` at injection or ejection.
+
+    ## Starting State
+    Straight rod at rest with l = l0 (the preset length), released at t = 0 at sleeve inclination
+    alpha0 ~ U(`alpha_range`) rad and load p ~ U(`p_range`) (the tip mass is set accordingly).
+
+    ## Episode End
+    Termination: injection (l < `length_limits`[0] l0), ejection (l > `length_limits`[1] l0), or
+    divergence (`info["unstable"]`). Truncation: `max_episode_steps` = 200 at registration (4 s
+    with the 0.02 s control step). `info["is_success"]` is True at truncation when the rod was held.
+
+    ## Arguments
+    | Parameter             | Type  | Default                                  | Unit  | Description |
+    |-----------------------|-------|------------------------------------------|-------|-------------|
+    | `preset`              | str   | `"sleeve_pc_550"`                        | -     | physical preset (l0 = its length) |
+    | `backend`             | str   | `"auto"`                                 | -     | rod backend: "auto", "flex" or "cable" |
+    | `n_elements`          | int   | `8`                                      | -     | bending elements over l0 |
+    | `p_range`             | tuple | `(1.0, 3.0)`                             | -     | release load p = m g l0^2 / B, sampled uniformly |
+    | `alpha_range`         | tuple | `(0.5235987755982988, 1.0471975511965976)` | rad | release inclination, sampled uniformly, within (0, pi/2) |
+    | `target_length_ratio` | float | `1.0`                                    | -     | target l / l0 |
+    | `length_limits`       | tuple | `(0.2, 1.8)`                             | -     | injection / ejection thresholds of l / l0 |
+    | `max_sleeve_speed`    | float | `3.0`                                    | rad/s | sleeve motor speed limit |
+    | `frame_skip`          | int   | `10`                                     | -     | physics steps per control step |
+    | `timestep`            | float | `0.002`                                  | s     | physics step |
+    | `hold_reward`         | float | `1.0`                                    | -     | reward per step while held |
+    | `length_weight`       | float | `1.0`                                    | -     | weight of the length error |
+    | `ctrl_cost_weight`    | float | `0.01`                                   | -     | weight of the control cost |
+    | `termination_penalty` | float | `10.0`                                   | -     | penalty at injection or ejection |
+    | `render_mode`         | str   | `None`                                   | -     | None, "human", "rgb_array" or "depth_array" |
+    | `width`               | int   | `480`                                    | px    | render width |
+    | `height`              | int   | `480`                                    | px    | render height |
+    | `camera_name`         | str   | `"side"`                                 | -     | "side" (fixed) or "track" |
+
+    ## Version History
+    * v0: initial version (flex rod, 8 elements over l0, rod length 2 l0, 2 ms physics step,
+      20 ms control step).
+    """
+
+    _reward_keys = ("reward_hold", "reward_length", "reward_ctrl", "reward_termination")
+
+    def __init__(
+        self,
+        preset: str = "sleeve_pc_550",
+        backend: str = "auto",
+        n_elements: int = 8,
+        p_range: tuple = (1.0, 3.0),
+        alpha_range: tuple = (0.5235987755982988, 1.0471975511965976),
+        target_length_ratio: float = 1.0,
+        length_limits: tuple = (0.2, 1.8),
+        max_sleeve_speed: float = 3.0,
+        frame_skip: int = 10,
+        timestep: float = 0.002,
+        hold_reward: float = 1.0,
+        length_weight: float = 1.0,
+        ctrl_cost_weight: float = 0.01,
+        termination_penalty: float = 10.0,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera_name: str | None = "side",
+    ):
+        kwargs = dict(locals())
+        kwargs.pop("self")
+        kwargs.pop("__class__", None)
+        utils.EzPickle.__init__(self, **kwargs)
+        check_choice("preset", preset, sorted(PRESETS))
+        resolve_backend(backend)
+        check_int("n_elements", n_elements, 2, 400)
+        self._p_range = check_range("p_range", p_range, 0.0, 50.0)
+        if self._p_range[0] <= 0.0:
+            raise ValueError(f"p_range must have p > 0, got {p_range!r}")
+        self._alpha_range = check_range("alpha_range", alpha_range, 0.0, 0.5 * math.pi)
+        if self._alpha_range[0] <= 0.0:
+            raise ValueError(f"alpha_range must lie in (0, pi/2] rad (p_tr is infinite at 0), got {alpha_range!r}")
+        self._lim = check_range("length_limits", length_limits, 0.0, 2.0, allow_equal=False)
+        self._target = check_number("target_length_ratio", target_length_ratio, self._lim[0], self._lim[1], low_open=True, high_open=True)
+        self._w_speed = check_number("max_sleeve_speed", max_sleeve_speed, 0.0, 100.0, low_open=True)
+        check_number("timestep", timestep, 0.0, 0.05, low_open=True)
+        self._w_hold = check_number("hold_reward", hold_reward, 0.0)
+        self._w_len = check_number("length_weight", length_weight, 0.0)
+        self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
+        self._penalty = check_number("termination_penalty", termination_penalty, 0.0)
+
+        p_mid = 0.5 * sum(self._p_range)
+        params = ArmParams.from_p(p_mid, preset=preset, damping=Damping.fe_model())
+        self.arm = ArmModel(params, backend=backend, n_elements=n_elements, slide="free", clamp_control="velocity", timestep=timestep)
+        import mujoco
+
+        m = self.arm.model
+        self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
+        self._ell0 = params.length
+        self._g = params.gravity
+        self._bending = params.bending_stiffness
+        self._vscale = math.sqrt(self._g * self._ell0)
+        self._p_tr = transition_load_table(*self._alpha_range)
+        self._p = p_mid
+        self._init_base(
+            n_actions=1,
+            obs_structure={
+                "length_ratio": 1,
+                "length_rate": 1,
+                "sleeve_angle": 3,
+                "sleeve_velocity": 1,
+                "tip_position": 2,
+                "tip_velocity": 2,
+                "load": 1,
+                "release_load": 1,
+                "p_eq": 1,
+                "p_tr": 1,
+                "p_minus_p_eq": 1,
+                "elastica_error": 1,
+            },
+            frame_skip=frame_skip,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+        )
+
+    @property
+    def release_load(self):
+        """p = m g l0^2 / B of the current episode."""
+        return self._p
+
+    @property
+    def arm_length(self):
+        return self._ell0
+
+    def _reset_task(self):
+        rng = self.np_random
+        p = float(rng.uniform(*self._p_range))  # p ~ U(p_range)
+        alpha0 = float(rng.uniform(*self._alpha_range))  # alpha0 ~ U(alpha_range) [rad]
+        mass = p * self._bending / (self._g * self._ell0**2)
+        set_tip_mass(self.arm, mass)
+        self._mass = mass
+        self._p = p
+        self.arm.reset(alpha=math.pi - alpha0, length=self._ell0)
+        self._outcome = None
+        self._branch = 0
+        self._update_features()
+
+    def _apply_action(self, a):
+        # d(alpha_sleeve)/dt = -d(alpha_clamp)/dt.
+        self.arm.set_clamp_target(-a[0] * self._w_speed)
+
+    def _update_features(self):
+        arm = self.arm
+        self._tip = arm.tip_position()
+        self._vel = arm.tip_velocity()
+        self._alpha = math.pi - arm.clamp_angle()
+        self._ell = arm.outer_length()
+        self._lam = self._ell / self._ell0
+        self._p_now = self._mass * self._g * self._ell**2 / self._bending
+        a = self._alpha
+        self._p_eq = sleeve_equilibrium_load(a) if 0.0 <= a <= 0.5 * math.pi else 0.0
+        self._ptr_now = self._p_tr(a)
+        # Quasi-static clamped elastica of the current outer length (the sleeve exit as a clamp).
+        ell = max(self._ell, 1e-6)
+        r = min(max(self._p_now * math.pi**2 / 4.0, 1e-9), 25.0)
+        px, py, self._branch = branch_prediction(r, math.pi - a, self._tip / ell, prefer=self._branch)
+        self._pred = np.array([px * ell, py * ell])
+        self._verr = float(np.hypot(*(self._tip - self._pred))) / ell
+
+    def _observe(self):
+        a = self._alpha
+        return np.array(
+            [
+                self._lam,
+                self.arm.outer_length_rate() / self._vscale,
+                math.cos(a), math.sin(a), a / math.pi,
+                -self.arm.clamp_velocity() / self._w_speed,
+                self._tip[0] / self._ell0, self._tip[1] / self._ell0,
+                self._vel[0] / self._vscale, self._vel[1] / self._vscale,
+                self._p_now,
+                self._p,
+                self._p_eq,
+                self._ptr_now,
+                self._p_now - self._p_eq,
+                self._verr,
+            ],
+            dtype=np.float32,
+        )
+
+    def _task_step(self, a):
+        self._update_features()
+        if self._lam < self._lim[0]:
+            self._outcome = "injection"
+        elif self._lam > self._lim[1]:
+            self._outcome = "ejection"
+        ended = self._outcome is not None
+        terms = {
+            "reward_hold": 0.0 if ended else self._w_hold,
+            "reward_length": -self._w_len * abs(self._lam - self._target),
+            "reward_ctrl": -self._w_ctrl * float(a[0]) ** 2,
+            "reward_termination": -self._penalty if ended else 0.0,
+        }
+        reward = 0.0
+        for v in terms.values():
+            reward += v
+        info = self._info()
+        info.update(terms)
+        return reward, ended, info
+
+    def _info(self):
+        return {
+            "tip_position": self._tip.copy(),
+            "tip_velocity": self._vel.copy(),
+            "sleeve_angle": self._alpha,
+            "clamp_angle": math.pi - self._alpha,
+            "clamp_velocity": self.arm.clamp_velocity(),
+            "outer_length": self._ell,
+            "length_ratio": self._lam,
+            "clamp_moment": self.arm.clamp_moment(),
+            "load": self._p_now,
+            "release_load": self._p,
+            "p_eq": self._p_eq,
+            "p_tr": self._ptr_now,
+            "outcome": self._outcome or "held",
+            "is_success": self._outcome is None,
+            "final_error": abs(self._lam - self._target),
+            "elastica_tip": self._pred.copy(),
+            "verification_tip_sim": self._tip.copy(),
+            "verification_tip_elastica": self._pred.copy(),
+            "verification_error": self._verr,
+        }
+
+    def _reset_info(self):
+        return self._info()

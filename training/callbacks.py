@@ -1,0 +1,29 @@
+"""Training callbacks: a tqdm progress bar (SB3's own needs ``rich``, which the project does not install)."""
+
+from __future__ import annotations
+
+from stable_baselines3.common.callbacks import BaseCallback
+
+
+class TqdmCallback(BaseCallback):
+    """Progress bar over the env steps of ``model.learn``, updated at every rollout step."""
+
+    def __init__(self, total: int, desc: str = "train"):
+        super().__init__()
+        self.total = int(total)
+        self.desc = desc
+        self._bar = None
+
+    def _on_training_start(self) -> None:
+        from tqdm.auto import tqdm
+
+        self._bar = tqdm(total=self.total, desc=self.desc, unit="step", mininterval=2.0, dynamic_ncols=True)
+
+    def _on_step(self) -> bool:
+        # update() honours tqdm's mininterval, so this costs ~nothing per step.
+        self._bar.update(min(self.num_timesteps, self.total) - self._bar.n)
+        return True
+
+    def _on_training_end(self) -> None:
+        self._bar.n = min(self.num_timesteps, self.total)
+        self._bar.close()

@@ -1,0 +1,77 @@
+"""Shared helpers of the training scripts: env ids, the run-folder layout, YAML config I/O.
+
+A *run folder* (written by ``train.py``, read by ``evaluate.py``, ``plot.py`` and
+``softarm_env.demo``) holds:
+
+* ``config.yml``       the resolved command line, hyperparameters and env kwargs, library versions;
+* ``model.zip``        the final model (``best_model.zip``: the best EvalCallback checkpoint);
+* ``vecnormalize.pkl`` the VecNormalize statistics, when the hyperparameters ask for them;
+* ``evaluations.npz``  the EvalCallback log (separate evaluation env, deterministic policy);
+* ``monitor/``         the Monitor CSVs of the training envs (episode returns and task metrics);
+* ``progress.csv``     SB3's logger output (losses, fps).
+
+A shipped agent (``training/models/<env id>/``) is a run folder reduced to what loading needs,
+plus its ``eval.json``.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import yaml
+
+TRAINING_DIR = Path(__file__).resolve().parent
+HYPERPARAMS_DIR = TRAINING_DIR / "hyperparams"
+MODELS_DIR = TRAINING_DIR / "models"
+ALGOS = ("ppo", "sac", "td3")
+
+
+def register():
+    """Register the softarm ids with Gymnasium (idempotent; cheap)."""
+    import softarm_env  # noqa: F401  (chooses the headless GL backend first)
+    from softarm_env.envs import register_envs
+
+    register_envs()
+
+
+def parse_value(text: str):
+    """A command-line value: YAML scalars/lists/maps ("3", "[0.2, 0.4]", "true"), else Python literals."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        try:
+            return ast.literal_eval(text)
+        except (ValueError, SyntaxError):
+            return text
+
+
+def parse_key_values(items, name):
+    """["k=v", ...] -> {k: parsed v}; ValueError naming ``name`` on a malformed item."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"{name} items must look like key=value, got {item!r}")
+        key, value = item.split("=", 1)
+        out[key.strip()] = parse_value(value)
+    return out
+
+
+def load_hyperparams(algo: str, env_id: str) -> dict:
+    """The entry ``env_id`` of ``hyperparams/<algo>.yml`` (a copy)."""
+    path = HYPERPARAMS_DIR / f"{algo}.yml"
+    with open(path) as f:
+        table = yaml.safe_load(f) or {}
+    if env_id not in table:
+        raise ValueError(f"env {env_id!r} has no entry in {path}; known: {sorted(table)}")
+    return dict(table[env_id])
+
+
+def save_yaml(data, path):
+    with open(path, "w") as f:
+        yaml.safe_dump(data, f, sort_keys=False)
+
+
+def load_yaml(path):
+    with open(path) as f:
+        return yaml.safe_load(f)

@@ -1,0 +1,50 @@
+# PPO hyperparameters, keyed by env id (rl-baselines3-zoo layout).
+# How they were chosen: the zoo's MuJoCo PPO settings (n_steps 2048 in total, batch 64, 10 epochs,
+# GAE 0.95, clip 0.2) with VecNormalize on observations and rewards (the landing reward arrives
+# once per episode and the shaping terms are small, so reward scaling matters for the value fit).
+# n_envs 2: one SubprocVecEnv worker per core of the 2-core machine.
+
+SoftArmCatapult-v0:
+  n_timesteps: 500000
+  n_envs: 2
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 1024
+  batch_size: 64
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64]}
+
+SoftArmReach-v0:
+  n_timesteps: 500000
+  n_envs: 2
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 1024
+  batch_size: 64
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64]}
+
+SoftArmSleeve-v0:
+  n_timesteps: 300000
+  n_envs: 2
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 1024
+  batch_size: 64
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64, 64]}

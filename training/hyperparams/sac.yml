@@ -1,0 +1,57 @@
+# SAC hyperparameters, keyed by env id (rl-baselines3-zoo layout).
+# Keys other than n_timesteps / n_envs / normalize / env_kwargs / eval_* are SAC constructor args.
+# How they were chosen: start from the zoo's MuJoCo SAC settings (lr 3e-4, batch 256, tau 0.005,
+# auto entropy), then shrink what the 2-core CPU budget (~1 h per run) cannot afford: 128-unit
+# nets instead of 256 (the observations are 15-20 low-level features; a 128x128 critic fits the
+# short-run curves as well and halves the update cost), one gradient step per two env steps.
+# gamma = 0.99 matches the envs' default shaping_gamma (train.py passes gamma to shaping_gamma so
+# the potential-based shaping stays policy invariant).
+
+SoftArmCatapult-v0:
+  n_timesteps: 150000
+  policy: MlpPolicy
+  # Observations mix angles, speeds and landing predictions of different scales.
+  normalize: {norm_obs: true, norm_reward: false}
+  learning_rate: 0.0003
+  buffer_size: 200000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 2
+  gradient_steps: 1
+  policy_kwargs: {net_arch: [128, 128]}
+  eval_freq: 10000
+  eval_episodes: 10
+
+SoftArmReach-v0:
+  n_timesteps: 200000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  learning_rate: 0.0003
+  buffer_size: 200000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 2
+  gradient_steps: 1
+  policy_kwargs: {net_arch: [128, 128]}
+  eval_freq: 10000
+  eval_episodes: 10
+
+SoftArmSleeve-v0:
+  n_timesteps: 100000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  learning_rate: 0.0003
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 2
+  gradient_steps: 1
+  policy_kwargs: {net_arch: [128, 128]}
+  eval_freq: 10000
+  eval_episodes: 10

@@ -1,0 +1,232 @@
+"""Train a stable-baselines3 agent on a softarm environment (a thin, zoo-style command line).
+
+    python training/train.py --env SoftArmCatapult-v0 --algo sac --seed 0
+
+Hyperparameters come from ``training/hyperparams/<algo>.yml`` (keyed by env id); ``--hyperparams
+key=value`` overrides single entries and ``--env-kwargs key=value`` the environment's constructor
+arguments (values are parsed as YAML: ``--env-kwargs target_mode=optimal length_range=[0.2,0.42]``).
+The run folder ``<log-folder>/<algo>/<env id>_<n>/`` gets the files listed in
+``training/common.py``; ``--ship DIR`` copies what loading needs (model, VecNormalize stats,
+config) into DIR at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import datetime
+import os
+import platform
+import shutil
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
+
+from training.common import ALGOS, load_hyperparams, parse_key_values, register, save_yaml  # noqa: E402
+
+# Keys of the YAML entries that are not constructor arguments of the algorithm.
+_RUN_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes")
+# Episode-end info keys worth logging in the Monitor CSVs (the metrics of evaluate.py).
+_INFO_KEYS = ("is_success", "landing_distance", "final_error", "length_error_vs_optimal")
+
+
+def build_parser():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--env", required=True, help="environment id, e.g. SoftArmReach-v0")
+    p.add_argument("--algo", required=True, choices=ALGOS)
+    p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: YAML, else 1)")
+    p.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc", help="vectorisation for n-envs > 1")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--log-folder", default="training/logs")
+    p.add_argument("--eval-freq", type=int, default=None, help="env steps between evaluations (default: YAML or 10000)")
+    p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: YAML or 10)")
+    p.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
+    p.add_argument("--torch-threads", type=int, default=1, help="torch CPU threads (the machine is shared)")
+    p.add_argument("--ship", default=None, help="copy model + stats + config into this folder at the end")
+    p.add_argument("--verbose", type=int, default=0)
+    return p
+
+
+def _next_run_dir(root: Path, env_id: str) -> Path:
+    root.mkdir(parents=True, exist_ok=True)
+    n = 1 + max([int(p.name.rsplit("_", 1)[1]) for p in root.glob(f"{env_id}_*") if p.name.rsplit("_", 1)[1].isdigit()] or [0])
+    run = root / f"{env_id}_{n}"
+    run.mkdir()
+    return run
+
+
+def _algo_kwargs(hp: dict, algo: str, n_actions: int):
+    import numpy as np
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    kw = {k: v for k, v in hp.items() if k not in _RUN_KEYS}
+    kw.pop("policy", None)
+    noise_type = hp.get("noise_type")
+    if noise_type is not None:
+        if noise_type != "normal":
+            raise ValueError(f"noise_type must be 'normal', got {noise_type!r}")
+        std = float(hp.get("noise_std", 0.1))
+        kw["action_noise"] = NormalActionNoise(np.zeros(n_actions), std * np.ones(n_actions))
+    if "policy_kwargs" in kw and "activation_fn" in kw["policy_kwargs"]:
+        import torch.nn as nn
+
+        kw["policy_kwargs"] = dict(kw["policy_kwargs"])
+        kw["policy_kwargs"]["activation_fn"] = getattr(nn, kw["policy_kwargs"]["activation_fn"])
+    return kw
+
+
+def _probe_info_keys(env_id, env_kwargs):
+    import gymnasium as gym
+
+    env = gym.make(env_id, **env_kwargs)
+    _, info = env.reset(seed=0)
+    env.close()
+    return tuple(k for k in _INFO_KEYS if k in info)
+
+
+def train(args) -> Path:
+    import torch
+
+    torch.set_num_threads(max(1, args.torch_threads))
+    import gymnasium as gym
+    import stable_baselines3
+    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3.common.callbacks import EvalCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    from training.callbacks import TqdmCallback
+
+    register()
+    env_id, algo = args.env, args.algo
+    hp = load_hyperparams(algo, env_id)
+    hp.update(parse_key_values(args.hyperparams, "--hyperparams"))
+    env_kwargs = dict(hp.get("env_kwargs") or {})
+    env_kwargs.update(parse_key_values(args.env_kwargs, "--env-kwargs"))
+    timesteps = int(args.timesteps if args.timesteps is not None else hp["n_timesteps"])
+    n_envs = int(args.n_envs if args.n_envs is not None else hp.get("n_envs", 1))
+    eval_freq = int(args.eval_freq if args.eval_freq is not None else hp.get("eval_freq", 10_000))
+    eval_episodes = int(args.eval_episodes if args.eval_episodes is not None else hp.get("eval_episodes", 10))
+    normalize = hp.get("normalize", False)
+    norm_kwargs = dict(normalize) if isinstance(normalize, dict) else ({} if normalize else None)
+    if norm_kwargs is not None and "gamma" in hp:
+        norm_kwargs.setdefault("gamma", hp["gamma"])
+    # Potential-based shaping leaves the optimal policy unchanged only with the agent's discount.
+    if "gamma" in hp and "shaping_gamma" in _env_arguments(env_id) and "shaping_gamma" not in env_kwargs:
+        env_kwargs["shaping_gamma"] = float(hp["gamma"])
+
+    run = _next_run_dir(Path(args.log_folder) / algo, env_id)
+    info_keys = _probe_info_keys(env_id, env_kwargs)
+    vec_cls = SubprocVecEnv if (n_envs > 1 and args.vec_env == "subproc") else DummyVecEnv
+    env = make_vec_env(
+        env_id,
+        n_envs=n_envs,
+        seed=args.seed,
+        env_kwargs=env_kwargs,
+        monitor_dir=str(run / "monitor"),
+        monitor_kwargs={"info_keywords": info_keys},
+        vec_env_cls=vec_cls,
+    )
+    # The evaluation env is separate and seeded apart from the training envs (seed + 10000).
+    eval_env = make_vec_env(env_id, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs, vec_env_cls=DummyVecEnv)
+    if norm_kwargs is not None:
+        env = VecNormalize(env, **norm_kwargs)
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False, **{k: v for k, v in norm_kwargs.items() if k not in ("norm_reward",)})
+
+    config = {
+        "env_id": env_id,
+        "algo": algo,
+        "seed": args.seed,
+        "timesteps": timesteps,
+        "n_envs": n_envs,
+        "vec_env": vec_cls.__name__,
+        "env_kwargs": env_kwargs,
+        "hyperparams": copy.deepcopy(hp),
+        "normalize": norm_kwargs,
+        "eval_freq": eval_freq,
+        "eval_episodes": eval_episodes,
+        "command": " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
+        "started": datetime.datetime.now().isoformat(timespec="seconds"),
+        "versions": {
+            "python": platform.python_version(),
+            "stable_baselines3": str(stable_baselines3.__version__),
+            "torch": str(torch.__version__),
+            "gymnasium": str(gym.__version__),
+        },
+    }
+    save_yaml(config, run / "config.yml")
+
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
+    model = cls(
+        hp.get("policy", "MlpPolicy"),
+        env,
+        seed=args.seed,
+        verbose=args.verbose,
+        device="cpu",
+        **_algo_kwargs(hp, algo, env.action_space.shape[0]),
+    )
+    model.set_logger(configure(str(run), ["csv"] + (["stdout"] if args.verbose else [])))
+    callbacks = [
+        EvalCallback(
+            eval_env,
+            n_eval_episodes=eval_episodes,
+            eval_freq=max(1, eval_freq // n_envs),
+            log_path=str(run),
+            best_model_save_path=str(run),
+            deterministic=True,
+            verbose=0,
+        )
+    ]
+    if not args.no_progress:
+        callbacks.append(TqdmCallback(timesteps, desc=f"{algo} {env_id}"))
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps, callback=callbacks)
+    wall = time.perf_counter() - t0
+    model.save(run / "model.zip")
+    if norm_kwargs is not None:
+        env.save(str(run / "vecnormalize.pkl"))
+    config["wall_time_s"] = round(wall, 1)
+    config["finished"] = datetime.datetime.now().isoformat(timespec="seconds")
+    save_yaml(config, run / "config.yml")
+    env.close()
+    eval_env.close()
+    if args.ship:
+        ship(run, Path(args.ship))
+    print(f"run folder: {run}  ({wall:.0f} s)")
+    return run
+
+
+def _env_arguments(env_id):
+    """Constructor argument names of the env class behind ``env_id``."""
+    import inspect
+
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    creator = load_env_creator(gym.spec(env_id).entry_point)
+    return set(inspect.signature(creator).parameters)
+
+
+def ship(run: Path, dest: Path) -> None:
+    """Copy what loading the agent needs (model, VecNormalize stats, config, eval log) into ``dest``."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ("model.zip", "vecnormalize.pkl", "config.yml", "evaluations.npz"):
+        if (run / name).exists():
+            shutil.copy2(run / name, dest / name)
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    train(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
