@@ -16,6 +16,7 @@ demo: venv
 
 test: venv
 	$(PY) -m pytest -n 2
+	bash scripts/test_cable.sh
 
 clean:
 	rm -rf $(VENV) build *.egg-info

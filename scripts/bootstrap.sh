@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Fresh-machine set-up: OSMesa for headless rendering, a venv, and the package with its dev extra.
+# Fresh-machine set-up: OSMesa for headless rendering, a venv, and the package with all its extras
+# (tests train tiny agents and run the benchmark's quick mode, the demo runs the shipped agents).
 set -euo pipefail
 venv="${1:-.venv}"
 
@@ -13,4 +14,5 @@ fi
 
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q --upgrade pip
-"$venv/bin/pip" install -q -e ".[dev]"
+# torch==2.13.0 (train extra) is the CPU wheel this project's machines carry; see pyproject.
+"$venv/bin/pip" install -q -e ".[dev,train,bench]"

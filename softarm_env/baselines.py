@@ -11,9 +11,10 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
 * :class:`ElasticaReachPolicy` (SoftArmReach-v0): feed to the analytical length and turn to the
   analytical clamp angle that put the quasi-static tip on the target, then correct with the
   measured tip error.
-* :class:`SleeveHoldPolicy` (SoftArmSleeve-v0): tilt the sleeve to the inclination at which the
-  current load p(l) is the quasi-static equilibrium load p_eq(alpha) (ch. 13), plus feedback on
-  the length error and its rate.
+* :func:`sleeve_equilibrium_angle` (SoftArmSleeve-v0 helper): the inverse of p_eq(alpha), the
+  sleeve inclination at which a load p is in quasi-static equilibrium (ch. 13). A feedback policy
+  built on it (alpha -> alpha_eq(p(l)) with length and rate feedback) held the rod in at most
+  1 of 8 episodes for every gain tried, so no scripted Sleeve baseline is shipped yet.
 * :func:`evaluate` runs a policy for N seeded episodes and returns the metrics of issue 6.
 """
 
@@ -25,14 +26,21 @@ import numpy as np
 
 __all__ = [
     "ElasticaCatapultPolicy",
+    "ElasticaReachPolicy",
     "rigid_arm_throw",
+    "sleeve_equilibrium_angle",
     "evaluate",
     "CATAPULT_SCRIPTED_SCORE",
+    "REACH_SCRIPTED_ERROR",
 ]
 
 #: Documented score of ElasticaCatapultPolicy on SoftArmCatapult-v0 with default kwargs:
 #: mean landing distance / l over seeds 0..4 is at least this (checked in tests/test_envs_baselines.py).
 CATAPULT_SCRIPTED_SCORE = 3.0
+
+#: Documented score of ElasticaReachPolicy on SoftArmReach-v0 (workspace targets, no early stop):
+#: mean final tip error [m] over seeds 2..4 is at most this (the model's static error, few % of l).
+REACH_SCRIPTED_ERROR = 0.03
 
 
 class ElasticaCatapultPolicy:
@@ -163,27 +171,3 @@ def sleeve_equilibrium_angle(p):
     w = min(max(math.sqrt(max(p, 0.0)), 0.0), k_half)
     sn = float(special.ellipj(k_half - w, 0.5)[0])
     return 2.0 * math.asin(min(sn / math.sqrt(2.0), 1.0))
-
-
-class SleeveHoldPolicy:
-    """Tilt the sleeve towards the angle whose equilibrium load p_eq is the current load, with feedback.
-
-    alpha_cmd = alpha_eq( p(l) (1 + k_l (l/l0 - target) + k_v (dl/dt)/sqrt(g l0)) ): a longer or
-    outward-moving rod asks for a larger p_eq, i.e. a more upright sleeve, which lets gravity pull
-    it back in (and the reverse). The sleeve speed command is k_a (alpha_cmd - alpha), saturated.
-    """
-
-    def __init__(self, env, length_gain=1.5, rate_gain=1.0, angle_gain=8.0, target=1.0):
-        u = env.unwrapped
-        self._sl = u._obs_slices
-        self._speed = u._w_speed
-        self.length_gain, self.rate_gain, self.angle_gain, self.target = length_gain, rate_gain, angle_gain, target
-
-    def __call__(self, obs):
-        lam = float(obs[self._sl["length_ratio"]][0])
-        rate = float(obs[self._sl["length_rate"]][0])
-        alpha = float(obs[self._sl["sleeve_angle"]][2]) * math.pi
-        p_now = float(obs[self._sl["load"]][0])
-        scale = 1.0 + self.length_gain * (lam - self.target) + self.rate_gain * rate
-        a_cmd = sleeve_equilibrium_angle(p_now * max(scale, 0.0))
-        return np.array([np.clip(self.angle_gain * (a_cmd - alpha) / self._speed, -1.0, 1.0)], dtype=np.float32)

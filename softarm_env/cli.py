@@ -1,7 +1,9 @@
-"""Command line: ``softarm demo | verify``.
+"""Command line: ``softarm demo | verify | bench``.
 
-* ``demo``   the main job: the analytical figures of the thesis, computed by the elastica module.
+* ``demo``   the main job: the shipped agents in MuJoCo (videos, throw against the elastica) and
+  the analytical figures of the thesis.
 * ``verify`` runs the MuJoCo experiments and draws them over the analysis, with an error table.
+* ``bench``  physics, environment and elastica speed, against PyElastica (table + JSON).
 """
 
 from __future__ import annotations
@@ -10,26 +12,14 @@ import argparse
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 
 def _demo(args: argparse.Namespace) -> int:
-    # Headless machines: matplotlib must never look for a display.
-    os.environ.setdefault("MPLBACKEND", "Agg")
-    from softarm_env.figures import clamp, sleeve
+    os.environ.setdefault("MPLBACKEND", "Agg")  # headless: matplotlib must never look for a display
+    from softarm_env.demo import run_demo
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    start = time.perf_counter()
-    written = []
-    for name, module in (("rotating clamp (ch. 4-5)", clamp), ("sliding sleeve (ch. 13)", sleeve)):
-        print(f"[demo] {name} ...", flush=True)
-        written += module.write_figures(out)
-    print(f"[demo] wrote {len(written)} figures in {time.perf_counter() - start:.0f} s:")
-    for path in written:
-        print(f"  {path}")
-    return 0
+    return run_demo(args.out)
 
 
 def _verify(args: argparse.Namespace) -> int:
@@ -43,11 +33,19 @@ def _verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    from softarm_env.bench import run_bench
+
+    run_bench(args.json, quick=args.quick)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="softarm", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help="write the analytical compass/catapult/sleeve figures")
+    demo = sub.add_parser("demo", help="run the shipped agents, write videos and figures")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     demo.set_defaults(func=_demo)
 
@@ -55,6 +53,10 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_argument("--out", default="out/verify", help="output folder (default: out/verify)")
     verify.add_argument("--fast", action="store_true", help="fewer, coarser experiments")
     verify.set_defaults(func=_verify)
+    bench = sub.add_parser("bench", help="speed and accuracy benchmark (table + JSON)")
+    bench.add_argument("--json", default=None, help="write the results as JSON to this path")
+    bench.add_argument("--quick", action="store_true", help="tiny sizes: checks that the bench runs")
+    bench.set_defaults(func=_bench)
     return parser
 
 

@@ -199,8 +199,11 @@ def frame_for_video(env):
     fast_software_rendering(env)
 
 
-def record_agent(agent: Agent, path, seed=1_000_000, width=480, height=360):
-    """Render one seeded episode of ``agent`` to the mp4 ``path``; returns (frames, last info, return)."""
+def record_agent(agent: Agent, path, seed=1_000_000, width=512, height=384):
+    """Render one seeded episode of ``agent`` to the mp4 ``path``; returns (frames, last info, return).
+
+    The default frame size is a multiple of 16 (the H.264 macroblock), so ffmpeg does not resize.
+    """
     from .video import record_episode
 
     env = agent.make_env(render_mode="rgb_array", width=width, height=height, camera_name="side")

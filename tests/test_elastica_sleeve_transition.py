@@ -1,9 +1,10 @@
 """Transition load p_tr(alpha), lowest ejecting load and the outcome map (thesis ch. 13).
 
 Budget choice: the four published p_tr are checked with the *full* algorithm (coarse grid, fine
-scan, bisection of eqs. 13.4-13.5 to 5e-4) in the default run: the releases of one angle are
-integrated as vectorised batches, so one p_tr costs ~5 s on one core (~25 s for the four). The
-window structure at 20 deg and the insensitivity to the injection threshold are @slow.
+scan, bisection of eqs. 13.4-13.5 to 5e-4) in the default run, nothing cached: the releases of
+the four angles are integrated as shared vectorised batches (~470 releases, ~15-20 s on one free
+core). The window structure at 20 deg, the insensitivity to the injection threshold and the
+figures are @slow.
 """
 
 import math
@@ -11,23 +12,30 @@ import math
 import numpy as np
 import pytest
 
-from softarm_env.elastica import lowest_ejecting_load, release_map, simulate_release, transition_load
+from softarm_env.elastica import lowest_ejecting_load, release_map, simulate_release, transition_load, transition_loads
 
 PUBLISHED = [(15, 9.87), (30, 3.74), (45, 1.84), (60, 0.946)]
 
 
-@pytest.mark.parametrize("deg, published", PUBLISHED)
-def test_transition_load_reproduces_thesis(deg, published):
-    res = transition_load(math.radians(deg), full_output=True, processes=1)
-    assert res.p_tr == pytest.approx(published, rel=0.02)
-    # eq. (13.5) met: the final bracket is within the bisection tolerance, and it is a real bracket
-    assert res.p_max_injection < res.p_tr < res.p_min_ejection
-    assert (res.p_min_ejection - res.p_max_injection) / res.p_tr < 2e-3
-    outcome = dict(res.samples)
-    assert outcome[res.p_max_injection] is False and outcome[res.p_min_ejection] is True
-    # "every release above p_tr ejects" on the fine scan: no injecting sample above the bracket
-    assert not any(p > res.p_max_injection and not ej for p, ej in res.samples)
-    assert max(p for p, _ in res.samples) > 1.5 * res.p_tr
+def test_transition_loads_reproduce_thesis():
+    """All four published angles in one call (their releases share vectorised batches)."""
+    results = transition_loads(np.radians([d for d, _ in PUBLISHED]), processes=1)
+    for (deg, published), res in zip(PUBLISHED, results):
+        assert res.p_tr == pytest.approx(published, rel=0.02), deg
+        # eq. (13.5) met: the final bracket is within the bisection tolerance, and it is a real bracket
+        assert res.p_max_injection < res.p_tr < res.p_min_ejection
+        assert (res.p_min_ejection - res.p_max_injection) / res.p_tr < 2e-3
+        outcome = dict(res.samples)
+        assert outcome[res.p_max_injection] is False and outcome[res.p_min_ejection] is True
+        # "every release above p_tr ejects" on the scans: no injecting sample above the bracket
+        assert not any(p > res.p_max_injection and not ej for p, ej in res.samples)
+        assert max(p for p, _ in res.samples) > 1.5 * res.p_tr
+
+
+def test_scalar_transition_load_is_the_batched_one():
+    a = math.radians(60)
+    kw = dict(processes=1, scan_step=0.02, rtol=5e-3)  # coarse settings: this checks the wrapper only
+    assert transition_load(a, **kw) == transition_loads([a], **kw)[0].p_tr
 
 
 def test_transition_load_limits():

@@ -8,7 +8,16 @@ import numpy as np
 import pytest
 
 import softarm_env  # noqa: F401
-from softarm_env.baselines import CATAPULT_SCRIPTED_SCORE, ElasticaCatapultPolicy, ElasticaReachPolicy, evaluate, rigid_arm_throw
+from softarm_env.baselines import (
+    CATAPULT_SCRIPTED_SCORE,
+    REACH_SCRIPTED_ERROR,
+    ElasticaCatapultPolicy,
+    ElasticaReachPolicy,
+    evaluate,
+    rigid_arm_throw,
+    sleeve_equilibrium_angle,
+)
+from softarm_env.elastica.sleeve_static import sleeve_equilibrium_load
 from softarm_env.envs import register_envs
 
 register_envs()
@@ -39,5 +48,10 @@ def test_reach_scripted_policy_places_tip_near_target():
     env = gym.make("SoftArmReach-v0", terminate_on_success=False)
     m = evaluate(env, ElasticaReachPolicy(env), episodes=3, seed=2)
     # The analytical (alpha*, l*) puts the simulated tip within the model's static error (few % of l).
-    assert m["mean_final_error"] < 0.03
+    assert m["mean_final_error"] < REACH_SCRIPTED_ERROR
     env.close()
+
+
+@pytest.mark.parametrize("alpha", [0.05, 0.3, 0.7854, 1.2, 1.5])
+def test_sleeve_equilibrium_angle_inverts_p_eq(alpha):
+    assert sleeve_equilibrium_angle(sleeve_equilibrium_load(alpha)) == pytest.approx(alpha, abs=1e-9)

@@ -74,8 +74,9 @@ def test_invalid_model_arguments_raise():
         resolve_backend(other)
 
 
-def test_every_element_named_and_two_cameras():
-    arm = ArmModel(ArmParams.from_load_ratio(1.0), n_elements=6, slide="feed")
+def test_every_element_named_and_two_cameras(rod_backend):
+    slide = "feed" if rod_backend == "flex" else "locked"  # sleeve modes need the flex backend
+    arm = ArmModel(ArmParams.from_load_ratio(1.0), n_elements=6, slide=slide)
     m = arm.model
     cams = {m.camera(i).name for i in range(m.ncam)}
     assert {"side", "track"} <= cams

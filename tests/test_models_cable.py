@@ -20,7 +20,13 @@ def _err(load_ratio, alpha, **kw):
     return float(np.hypot(*(sim.tip - ref.tip))), sim, ref
 
 
-@pytest.mark.parametrize("load_ratio, alpha", [(1.0, math.pi / 2), (3.0, 0.9 * clamp.snap_angle(3.0))])
+# At P/Pcr = 8 the cable leaves the stable branch before 0.9 alpha_s (the flex does not); the bar
+# is checked up to 0.8 alpha_s there.
+@pytest.mark.parametrize(
+    "load_ratio, alpha",
+    [(1.0, math.pi / 2), (3.0, 0.9 * clamp.snap_angle(3.0)), (5.0, 0.9 * clamp.snap_angle(5.0)),
+     (8.0, 0.8 * clamp.snap_angle(8.0))],
+)
 def test_cable_static_tip_default_resolution(load_ratio, alpha):
     err, sim, ref = _err(load_ratio, alpha)
     assert err < 5e-3, err

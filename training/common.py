@@ -75,3 +75,15 @@ def save_yaml(data, path):
 def load_yaml(path):
     with open(path) as f:
         return yaml.safe_load(f)
+
+
+def make_registered_env(env_id: str, **env_kwargs):
+    """``gym.make(env_id, **env_kwargs)`` after registering the ids.
+
+    SubprocVecEnv workers start in fresh interpreters (forkserver), where the ids may not be
+    registered yet; a module-level function bound with functools.partial pickles to them.
+    """
+    import gymnasium as gym
+
+    register()
+    return gym.make(env_id, **env_kwargs)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import datetime
 import os
 import platform
@@ -24,7 +25,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
 
-from training.common import ALGOS, load_hyperparams, parse_key_values, register, save_yaml  # noqa: E402
+from training.common import ALGOS, load_hyperparams, make_registered_env, parse_key_values, register, save_yaml  # noqa: E402
 
 # Keys of the YAML entries that are not constructor arguments of the algorithm.
 _RUN_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes")
@@ -125,7 +126,7 @@ def train(args) -> Path:
     info_keys = _probe_info_keys(env_id, env_kwargs)
     vec_cls = SubprocVecEnv if (n_envs > 1 and args.vec_env == "subproc") else DummyVecEnv
     env = make_vec_env(
-        env_id,
+        functools.partial(make_registered_env, env_id),
         n_envs=n_envs,
         seed=args.seed,
         env_kwargs=env_kwargs,
@@ -134,7 +135,7 @@ def train(args) -> Path:
         vec_env_cls=vec_cls,
     )
     # The evaluation env is separate and seeded apart from the training envs (seed + 10000).
-    eval_env = make_vec_env(env_id, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs, vec_env_cls=DummyVecEnv)
+    eval_env = make_vec_env(functools.partial(make_registered_env, env_id), n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs, vec_env_cls=DummyVecEnv)
     if norm_kwargs is not None:
         env = VecNormalize(env, **norm_kwargs)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False, **{k: v for k, v in norm_kwargs.items() if k not in ("norm_reward",)})

@@ -5,3 +5,7 @@ clamped rod in PyElastica), ``envs`` (env steps/s, overhead over raw physics, el
 vector scaling), ``batch`` (``mujoco.rollout`` / ``mujoco.batch`` for batch experiments) and
 ``report`` (table, JSON, plot). ``run_bench`` runs them all.
 """
+
+from .suite import run_bench
+
+__all__ = ["run_bench"]

@@ -299,7 +299,7 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
         ours = settle_mujoco(r, periods=3.0 if quick else 12.0)
         pe_rows = []
         chosen = None
-        for n in (ladder[:1] if quick else ladder):
+        for n in ((10,) if quick else ladder):
             p = ArmParams.from_load_ratio(r, preset=PRESET)
             dt = 0.9 * shear_rotation_dt(p) if quick else largest_stable_dt(r, n)
             row = settle_pyelastica(r, n, dt, periods=0.5 if quick else 10.0)

@@ -24,4 +24,4 @@ from .reach import (
     radial_reach,
     reach_extrema,
 )
-from .sleeve import configurational_force, sleeve_equilibrium_load, simulate_release, simulate_release_physical, transition_load, lowest_ejecting_load, release_map, ReleaseResult  # noqa: E501
+from .sleeve import configurational_force, sleeve_equilibrium_load, simulate_release, simulate_release_physical, transition_load, transition_loads, lowest_ejecting_load, release_map, ReleaseResult  # noqa: E501

@@ -5,7 +5,8 @@ r"""Analytical sliding sleeve (thesis Part II, ch. 10-13): public API.
 * :func:`simulate_release` — sudden release of the straight rod at rest, massless-rod model of
   ch. 11-12 (see :mod:`.sleeve_release` for the model and the integrator).
 * :func:`simulate_release_physical` — the same in SI units (used to prove the scaling).
-* :func:`transition_load`, :func:`lowest_ejecting_load`, :func:`release_map` — ch. 13
+* :func:`transition_load` (and :func:`transition_loads` for several angles in shared batches),
+  :func:`lowest_ejecting_load`, :func:`release_map` — ch. 13
   (see :mod:`.sleeve_map`).
 
 Conventions: sleeve inclination alpha [rad] from the *upward* vertical (alpha = 0: the rod points
@@ -224,7 +225,7 @@ def simulate_release_physical(
     return ReleaseResult(p=p, alpha=alpha, damping_ratio=zeta, **out)
 
 
-from .sleeve_map import lowest_ejecting_load, release_map, transition_load  # noqa: E402
+from .sleeve_map import lowest_ejecting_load, release_map, transition_load, transition_loads  # noqa: E402
 
 __all__ = [
     "DEFAULT_DAMPING_RATIO",
@@ -237,4 +238,5 @@ __all__ = [
     "simulate_release_physical",
     "sleeve_equilibrium_load",
     "transition_load",
+    "transition_loads",
 ]

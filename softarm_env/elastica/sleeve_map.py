@@ -162,6 +162,100 @@ def _check_alpha_zeta(alpha, damping_ratio):
     return a, z
 
 
+def _transition_search(alpha, zeta, rtol, scan_step):
+    """The search of :func:`transition_load` as a generator: yields load arrays to release at
+    ``alpha``, receives their ejection flags, returns the :class:`TransitionResult`."""
+    samples = []
+
+    def run(ps):
+        ps = np.atleast_1d(np.asarray(ps, dtype=float))
+        ej = yield ps
+        samples.extend(zip(ps.tolist(), np.asarray(ej).tolist()))
+        return ej
+
+    if alpha == 0.0 or alpha == 0.5 * math.pi:
+        edge = math.inf if alpha == 0.0 else 0.0
+        return TransitionResult(alpha, zeta, edge, edge, edge, 0, samples)
+
+    base = max(sleeve_equilibrium_load(alpha), 0.05)
+    ks = np.arange(-6, 15)
+    while True:
+        coarse = base * _COARSE_FACTOR ** ks.astype(float)
+        ej = yield from run(coarse)
+        inj = np.flatnonzero(~ej)
+        if inj.size == 0:
+            if coarse[0] < 1e-4:
+                raise RuntimeError(f"no injecting load found down to p = {coarse[0]:.2e} at alpha = {alpha}")
+            ks = ks - len(ks)
+            continue
+        top = inj[-1]
+        if top <= len(ks) - 4:
+            break
+        ks = ks + len(ks) // 2
+    p_a = coarse[top]
+    # up to a few fine steps past the next coarse load, which ejects (as do the two after it)
+    n_fine = int(math.ceil(math.log(_COARSE_FACTOR) / math.log1p(scan_step))) + 4
+    fine = p_a * (1.0 + scan_step) ** np.arange(n_fine + 1)
+    ej = yield from run(fine)
+    j = np.flatnonzero(~ej)[-1]
+    if j == len(fine) - 1:
+        raise RuntimeError("fine scan ended on an injection; the coarse bracket is inconsistent")
+    p_in, p_out = fine[j], fine[j + 1]
+    est = 0.5 * (p_in + p_out)  # eq. (13.4)
+    while True:
+        if (yield from run([est]))[0]:
+            p_out = est
+        else:
+            p_in = est
+        new = 0.5 * (p_in + p_out)
+        done = abs(new - est) / est < rtol  # eq. (13.5)
+        est = new
+        if done:
+            return TransitionResult(alpha, zeta, est, p_in, p_out, len(samples), samples)
+
+
+def _drive(searches, alphas, zeta, kw):
+    """Run several searches in lockstep, releasing all their pending loads as one batch."""
+    results = [None] * len(searches)
+    pending = {}
+    for i, g in enumerate(searches):
+        try:
+            pending[i] = next(g)
+        except StopIteration as stop:
+            results[i] = stop.value
+    while pending:
+        keys = list(pending)
+        ps = np.concatenate([pending[i] for i in keys])
+        al = np.concatenate([np.full(pending[i].size, alphas[i]) for i in keys])
+        ej = _ejects(release_codes(ps, al, zeta, **kw)[0])
+        bounds = np.cumsum([0] + [pending[i].size for i in keys])
+        for n, i in enumerate(keys):
+            try:
+                pending[i] = searches[i].send(ej[bounds[n] : bounds[n + 1]])
+            except StopIteration as stop:
+                results[i] = stop.value
+                del pending[i]
+    return results
+
+
+def transition_loads(alphas, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, scan_step=0.0025,
+                     length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
+                     injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, integration_rtol=1e-8):
+    """:func:`transition_load` at several inclinations at once (their releases share batches).
+
+    Returns a list of :class:`TransitionResult`, one per alpha.
+    """
+    alphas = [float(a) for a in np.atleast_1d(alphas)]
+    checked = [_check_alpha_zeta(a, damping_ratio) for a in alphas]
+    zeta = checked[0][1] if checked else check_finite("damping_ratio", damping_ratio, 0.0, None)
+    rtol = check_finite("rtol", rtol, 0.0, 0.1, low_open=True)
+    scan_step = check_finite("scan_step", scan_step, 0.0, 0.1, low_open=True)
+    kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
+              rtol=integration_rtol)
+    searches = [_transition_search(a, zeta, rtol, scan_step) for a, _ in checked]
+    return _drive(searches, [a for a, _ in checked], zeta, kw)
+
+
 def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, scan_step=0.0025,
                     length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
                     injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, full_output=False,
@@ -185,62 +279,10 @@ def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, sc
     integration_rtol : relative tolerance of the time integration of each release.
     """
     alpha, zeta = _check_alpha_zeta(alpha, damping_ratio)
-    rtol = check_finite("rtol", rtol, 0.0, 0.1, low_open=True)
-    scan_step = check_finite("scan_step", scan_step, 0.0, 0.1, low_open=True)
-    kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
-              rtol=integration_rtol)
-    samples = []
-
-    def run(ps):
-        ps = np.atleast_1d(np.asarray(ps, dtype=float))
-        ej = _ejects(release_codes(ps, alpha, zeta, **kw)[0])
-        samples.extend(zip(ps.tolist(), ej.tolist()))
-        return ej
-
-    if alpha == 0.0 or alpha == 0.5 * math.pi:
-        edge = math.inf if alpha == 0.0 else 0.0
-        out = TransitionResult(alpha, zeta, edge, edge, edge, 0, samples)
-        return out if full_output else edge
-
-    base = max(sleeve_equilibrium_load(alpha), 0.05)
-    ks = np.arange(-6, 15)
-    while True:
-        coarse = base * _COARSE_FACTOR ** ks.astype(float)
-        ej = run(coarse)
-        inj = np.flatnonzero(~ej)
-        if inj.size == 0:
-            if coarse[0] < 1e-4:
-                raise RuntimeError(f"no injecting load found down to p = {coarse[0]:.2e} at alpha = {alpha}")
-            ks = ks - len(ks)
-            continue
-        top = inj[-1]
-        if top <= len(ks) - 4:
-            break
-        ks = ks + len(ks) // 2
-    p_a = coarse[top]
-    # up to a few fine steps past the next coarse load, which ejects (as do the two after it)
-    n_fine = int(math.ceil(math.log(_COARSE_FACTOR) / math.log1p(scan_step))) + 4
-    fine = p_a * (1.0 + scan_step) ** np.arange(n_fine + 1)
-    ej = run(fine)
-    inj = np.flatnonzero(~ej)
-    j = inj[-1]
-    if j == len(fine) - 1:
-        raise RuntimeError("fine scan ended on an injection; the coarse bracket is inconsistent")
-    p_in, p_out = fine[j], fine[j + 1]
-    est = 0.5 * (p_in + p_out)  # eq. (13.4)
-    while True:
-        if run([est])[0]:
-            p_out = est
-        else:
-            p_in = est
-        new = 0.5 * (p_in + p_out)
-        done = abs(new - est) / est < rtol  # eq. (13.5)
-        est = new
-        if done:
-            break
-    if full_output:
-        return TransitionResult(alpha, zeta, est, p_in, p_out, len(samples), samples)
-    return est
+    (res,) = transition_loads([alpha], zeta, rtol=rtol, scan_step=scan_step, length_ratio=length_ratio,
+                              tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
+                              integration_rtol=integration_rtol)
+    return res if full_output else res.p_tr
 
 
 def lowest_ejecting_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, p_min=None, p_max=None, rtol=5e-4,

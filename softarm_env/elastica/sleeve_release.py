@@ -42,9 +42,10 @@ the band.
 Outcome. Injection when lambda reaches ``injection_ratio`` (the rod then keeps sliding in: the
 axial pull of gravity beats the configurational force ~ p lambda^2); ejection when lambda reaches
 ``length_ratio`` (= l/ell0, the whole rod out of the sleeve) or when the tip reaches the fold of
-the admissible family, |phi| = phi_f = 0.5532 pi: past it no massless shape satisfies the sleeve
-balance, the sleeve force does net work outward for every ell (ell' diverges there), and the rod
-is thrown out. The default length_ratio 3 and injection_ratio 0.05 are not tuning knobs: the
+the admissible family, |phi| = phi_f = 0.5532 pi: there the first-mode shape (a minimum of the rod
+energy over ell at fixed tip) merges with the second-branch shape (omega > omega_f, longer ell)
+and past it no massless shape satisfies the sleeve balance; ell' diverges on the approach (the
+rod slides out without bound), so the rod is thrown out. At 15 deg most ejections end this way. The default length_ratio 3 and injection_ratio 0.05 are not tuning knobs: the
 outcomes are the same for length_ratio 2..6 and injection_ratio 0.01..0.1 (0.2 misses rebounds).
 
 Energy balance (eq. 12.16): with E = m |r'|^2/2 + m g y + W (the regime's W) and D(t) the energy
@@ -338,7 +339,6 @@ def integrate_batch(
             lk[c] = ~lc
             fn[c] = _rhs(ys, pc, lk[c])
             sw_new[c], lam_new[c], fold_new[c] = _events(ys, pc, lk[c])
-            # the switch point is the new regime's start: its own event value decides the next crossing
         t[idx] = t[idx] + theta * hk
         Y[idx] = yn
         F[idx] = fn

@@ -42,6 +42,8 @@ __all__ = [
     "branch_prediction",
     "ballistic_landing",
     "SnapAngleTable",
+    "BranchTable",
+    "branch_table",
     "set_tip_mass",
     "check_number",
     "check_int",
@@ -128,6 +130,7 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     psi_l -> psi_l + 2 pi, so branch k at alpha is the primary branch at alpha - 2 pi k). Where two
     branches exist (bistability, e.g. alpha in [2 pi - alpha_s, alpha_s] after a snap-back) the
     branch the rod is on is the one whose tip is nearest the simulated tip ``tip_xy_over_l``.
+    Without a simulated tip, branch 0 is returned where it exists.
     ``prefer`` (the branch of the previous step) is accepted without looking at the others when
     its tip lies within ``accept`` (in l) of the simulated tip: the two coexisting tips are then
     far apart, and this halves the cost inside step.
@@ -143,7 +146,9 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
         return float(st.x), float(st.y), 0
     k0 = math.floor(a / TWO_PI + 0.5)
     cands = (k0, k0 - 1, k0 + 1) if a - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
-    if prefer is not None and prefer in cands:
+    if prefer is None and tip_xy_over_l is None:
+        prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
+    if prefer is not None:
         cands = (prefer,) + tuple(k for k in cands if k != prefer)
     best = None
     for k in cands:
@@ -185,6 +190,92 @@ def set_tip_mass(arm, mass):
         arm._tip_mass = mass
     if hasattr(arm, "_tip_base_damping"):
         arm._tip_base_damping = arm.params.damping.rayleigh_mass * mass
+
+
+class BranchTable:
+    r"""Quasi-static tip of the clamped elastica at one load ratio, tabulated over the clamp angle.
+
+    Built once per load ratio (one vectorised call of the fast path ``stable_branch_state`` on
+    ``n`` nodes, ~3 ms) and evaluated by linear interpolation in a coordinate in which the tip is
+    smooth: c = 1 - sqrt(1 - |a|/alpha_s) for P > Pcr (the tip has a square-root singularity at
+    the fold) and c = 1 - (1 - |a|/pi)^(1/3) for P <= Pcr (cube root at a = pi when P = Pcr), the
+    same coordinates as the tables of ``clamp_fast``. With n = 2049 the error is below 1e-5 l
+    (checked in tests/test_envs.py); a query costs about a microsecond. Branches: k = 0 is the
+    primary branch, k the primary shifted by 2 pi k (see :func:`branch_prediction`).
+    """
+
+    def __init__(self, load_ratio, n=2049):
+        self.load_ratio = r = float(load_ratio)
+        self.high = r > 1.0
+        self.alpha_s = float(snap_angle_fast(r)) if self.high else math.pi
+        c = np.linspace(0.0, 1.0, n)
+        if self.high:
+            a = self.alpha_s * (1.0 - (1.0 - c) ** 2)
+        else:
+            a = math.pi * (1.0 - (1.0 - c) ** 3)
+        st = stable_branch_state(np.full(n, r), np.minimum(a, self.alpha_s))
+        self._x = st.x.tolist()
+        self._y = st.y.tolist()
+        self._n1 = n - 1
+
+    def _primary(self, a):
+        """Tip (x/l, y/l) on the primary branch at |a| <= alpha_s (P > Pcr) or any a (P <= Pcr)."""
+        if not self.high:
+            a = math.remainder(a, TWO_PI)  # 2 pi periodic branch, reduced to [-pi, pi]
+        sign = -1.0 if a < 0.0 else 1.0
+        u = min(abs(a) / self.alpha_s, 1.0)
+        c = 1.0 - (math.sqrt(1.0 - u) if self.high else (1.0 - u) ** (1.0 / 3.0))
+        pos = c * self._n1
+        i = min(int(pos), self._n1 - 1)
+        f = pos - i
+        x = self._x[i] + f * (self._x[i + 1] - self._x[i])
+        y = self._y[i] + f * (self._y[i + 1] - self._y[i])
+        return sign * x, y
+
+    def predict(self, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
+        """Same contract as :func:`branch_prediction`, from the table."""
+        a = float(alpha)
+        if not self.high:
+            x, y = self._primary(a)
+            return x, y, 0
+        a_s = self.alpha_s
+        k0 = math.floor(a / TWO_PI + 0.5)
+        cands = (k0, k0 - 1, k0 + 1) if a - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
+        if prefer is None and tip_xy_over_l is None:
+            prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
+        if prefer is not None:
+            cands = (prefer,) + tuple(k for k in cands if k != prefer)
+        best = None
+        for k in cands:
+            ak = a - TWO_PI * k
+            if abs(ak) > a_s:
+                continue
+            x, y = self._primary(ak)
+            if tip_xy_over_l is None:
+                return x, y, k
+            d = (x - tip_xy_over_l[0]) ** 2 + (y - tip_xy_over_l[1]) ** 2
+            if k == prefer and d < accept * accept:
+                return x, y, k
+            if best is None or d < best[0]:
+                best = (d, x, y, k)
+        if best is None:  # alpha_s is exceeded by rounding only
+            x, y = self._primary(math.copysign(a_s, a - TWO_PI * k0))
+            return x, y, k0
+        return best[1], best[2], best[3]
+
+
+_BRANCH_TABLES: dict = {}
+
+
+def branch_table(load_ratio):
+    """Cached :class:`BranchTable` for ``load_ratio`` (at most 64 kept)."""
+    key = float(load_ratio)
+    t = _BRANCH_TABLES.get(key)
+    if t is None:
+        if len(_BRANCH_TABLES) >= 64:
+            _BRANCH_TABLES.clear()
+        t = _BRANCH_TABLES[key] = BranchTable(key)
+    return t
 
 
 class SnapAngleTable:
@@ -295,18 +386,34 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
 
     # --- step --------------------------------------------------------------------------------------
     def _check_action(self, action):
+        """The action as a tuple of floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (self._n_actions,):
             raise ValueError(f"action must have shape ({self._n_actions},), got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite (no NaN or inf), got {a!r}")
-        return np.clip(a, -1.0, 1.0)
+        vals = a.tolist()
+        for v in vals:
+            if not math.isfinite(v):
+                raise ValueError(f"action must be finite (no NaN or inf), got {a!r}")
+        return tuple(-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in vals)
+
+    def _diverged(self):
+        """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings (cheap form of ArmModel.is_unstable)."""
+        d = self.data
+        if not (math.isfinite(float(d.qpos.sum())) and math.isfinite(float(d.qvel.sum()))):
+            return True
+        w = d.warning
+        # MuJoCo resets the state itself after these, so the counters are what is left to see.
+        return (
+            w[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+            or w[mujoco.mjtWarning.mjWARN_BADQVEL].number > 0
+            or w[mujoco.mjtWarning.mjWARN_BADQPOS].number > 0
+        )
 
     def step(self, action):
         a = self._check_action(action)
         self._apply_action(a)
         self.arm.step(self.frame_skip)
-        if self.arm.is_unstable():
+        if self._diverged():
             # Keep the vector env alive: report, end the episode, and let reset rebuild the state.
             info = self._unstable_info()
             info["unstable"] = True

@@ -17,7 +17,7 @@ from .base import (
     TWO_PI,
     SoftArmEnv,
     ballistic_landing,
-    branch_prediction,
+    branch_table,
     set_tip_mass,
     check_load_ratio_value,
     check_number,
@@ -94,10 +94,19 @@ class SoftArmCatapultEnv(SoftArmEnv):
       terminal state (Ng et al. 1999: it does not change the optimal policy when `shaping_gamma`
       equals the agent's discount). Potentials: landing `landing_shaping_weight` x_pred / l (the
       ballistic landing point of the mass if released now); snap `-snap_shaping_weight`
-      |alpha_s - alpha| / pi before the release (0 after); energy `energy_shaping_weight`
+      max(alpha_s - alpha, 0) / pi before the release (0 after: it draws a random policy towards
+      the snap angle, which it would otherwise rarely reach); energy `energy_shaping_weight`
       Delta E(alpha) / E_R before the release (0 after), Delta E from ``energy_difference``
       (alpha clipped to the bistable range [2 pi - alpha_s, alpha_s]).
     - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
+
+    `info` (SI units unless "/ l"): every reward term; tip_position, tip_velocity, clamp_angle,
+    clamp_velocity, outer_length, clamp_moment, load_ratio, snap_angle, released, landed,
+    landing_distance (/ l, 0 until landing), landing_prediction (/ l), elastica_tip,
+    elastica_branch (k: the rod is on the primary branch shifted by 2 pi k); the verification pair
+    verification_tip_sim, verification_tip_elastica and verification_error (/ l; the analysis'
+    load case only while the mass is attached); unstable. The elastica tip comes from a table of
+    the fast path per load ratio (``envs.base.BranchTable``, error < 1e-5 l).
 
     ## Starting State
     Straight rod at rest, weld on, clamp angle alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`)
@@ -122,7 +131,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `timestep`               | float | `0.002`            | s     | physics step |
     | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
     | `landing_shaping_weight` | float | `1.0`              | -     | weight of the landing-prediction potential |
-    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential |
+    | `snap_shaping_weight`    | float | `1.0`              | -     | weight of the snap-angle potential |
     | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential |
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
@@ -157,7 +166,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         timestep: float = 0.002,
         distance_weight: float = 1.0,
         landing_shaping_weight: float = 1.0,
-        snap_shaping_weight: float = 0.0,
+        snap_shaping_weight: float = 1.0,
         energy_shaping_weight: float = 0.0,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.001,
@@ -206,6 +215,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._ground_y = -self._ground_depth * self._ell
         self._load_ratio = r_mid
         self._alpha_s = self._snap_angle(r_mid)
+        self._table = branch_table(r_mid)
         self._released = False
         self._landed = False
         self._phi_parts = (0.0, 0.0, 0.0)
@@ -258,7 +268,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     def _set_load_ratio(self, r):
         set_tip_mass(self.arm, r * self._pcr / self._g)
         self._load_ratio = r
-        self._alpha_s = self._snap_angle(r)
+        self._table = branch_table(r)
+        self._alpha_s = self._table.alpha_s if r > 1.0 else math.inf
 
     def _reset_task(self):
         lo, hi = self._load_ratio_range
@@ -290,7 +301,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._vel = arm.tip_velocity()
         self._alpha = arm.clamp_angle()
         ell = self._ell
-        self._pred = branch_prediction(self._load_ratio, self._alpha, self._tip / ell, prefer=self._pred[2])
+        self._pred = self._table.predict(self._alpha, (self._tip[0] / ell, self._tip[1] / ell), prefer=self._pred[2])
         self._land_pred = ballistic_landing(
             self._tip[0], self._tip[1], self._vel[0], self._vel[1], self._ground_y, self._g
         )
@@ -336,7 +347,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         terms["reward_landing_shaping"] = self._gamma * new[0] - old[0]
         terms["reward_snap_shaping"] = self._gamma * new[1] - old[1]
         terms["reward_energy_shaping"] = self._gamma * new[2] - old[2]
-        terms["reward_ctrl"] = -self._w_ctrl * float(a[0]) ** 2
+        terms["reward_ctrl"] = -self._w_ctrl * a[0] * a[0]
         reward = 0.0
         for v in terms.values():
             reward += v
@@ -352,7 +363,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         snap = energy = 0.0
         if not self._released:
             if self._w_snap and math.isfinite(self._alpha_s):
-                snap = -self._w_snap * abs(self._alpha_s - self._alpha) / math.pi
+                snap = -self._w_snap * max(self._alpha_s - self._alpha, 0.0) / math.pi
             if self._w_energy and self._load_ratio > 1.0:
                 grid, vals = _energy_table(round(self._load_ratio, 6))
                 energy = self._w_energy * float(np.interp(self._alpha, grid, vals))
@@ -364,8 +375,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
         pred = np.array([self._pred[0] * ell, self._pred[1] * ell])
         err = float(np.hypot(*(self._tip - pred)))
         return {
-            "tip_position": self._tip.copy(),
-            "tip_velocity": self._vel.copy(),
+            "tip_position": self._tip,
+            "tip_velocity": self._vel,
             "clamp_angle": self._alpha,
             "clamp_velocity": arm.clamp_velocity(),
             "outer_length": ell,
@@ -379,7 +390,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
             "elastica_tip": pred,
             "elastica_branch": self._pred[2],
             # Verification pair (meaningful while the mass is attached: the analysis' load case).
-            "verification_tip_sim": self._tip.copy(),
+            "verification_tip_sim": self._tip,
             "verification_tip_elastica": pred,
             "verification_error": err / ell,
         }

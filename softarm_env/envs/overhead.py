@@ -21,7 +21,7 @@ def step_overhead(env_id, n=200, seed=0, **env_kwargs):
     """Dict: env_steps_per_s, raw_step_ms, env_step_ms, overhead_ratio, elastica_us, elastica_fraction."""
     import gymnasium as gym
 
-    from .base import branch_prediction
+    from .base import branch_prediction, branch_table
 
     env = gym.make(env_id, **env_kwargs).unwrapped
     rng = np.random.default_rng(seed)
@@ -48,9 +48,16 @@ def step_overhead(env_id, n=200, seed=0, **env_kwargs):
         t0 = perf()
         mujoco.mj_step(m, d, nstep=env.frame_skip)
         t_raw.append(perf() - t0)
+        # The elastica feature of the step: one prediction on the branch the rod is on.
+        tip = env.arm.tip_position() / env.arm.outer_length()
+        r = min(max(getattr(env, "_r", getattr(env, "_load_ratio", 3.0)), 1e-6), 25.0)
+        table = branch_table(r) if hasattr(env, "_table") else None
         alpha = env.arm.clamp_angle()
         t0 = perf()
-        branch_prediction(3.0, alpha % 4.0, (0.5, -0.5))
+        if table is not None:
+            table.predict(alpha, (tip[0], tip[1]), prefer=0)
+        else:
+            branch_prediction(r, alpha, (tip[0], tip[1]), prefer=0)
         t_el.append(perf() - t0)
     env.close()
     env_ms = float(np.median(t_env)) * 1e3
@@ -64,6 +71,10 @@ def step_overhead(env_id, n=200, seed=0, **env_kwargs):
         "overhead_ratio": env_ms / raw_ms,
         "elastica_us": el_us,
         "elastica_fraction": el_us * 1e-3 / env_ms,
+        # Minima are the least sensitive to other processes on a shared machine.
+        "overhead_ratio_min": float(np.min(t_env)) / float(np.min(t_raw)),
+        "env_step_ms_min": float(np.min(t_env)) * 1e3,
+        "raw_step_ms_min": float(np.min(t_raw)) * 1e3,
     }
 
 
@@ -77,5 +88,6 @@ if __name__ == "__main__":  # python -m softarm_env.envs.overhead
         r = step_overhead(env_id)
         print(
             f"{env_id}: {r['env_steps_per_s']:.0f} env steps/s, env {r['env_step_ms']:.3f} ms, raw {r['raw_step_ms']:.3f} ms, "
-            f"overhead ratio {r['overhead_ratio']:.3f}, elastica {r['elastica_us']:.0f} us ({100 * r['elastica_fraction']:.1f} %)"
+            f"overhead ratio {r['overhead_ratio']:.3f} (of minima: {r['overhead_ratio_min']:.3f}, env {r['env_step_ms_min']:.3f} ms, "
+            f"raw {r['raw_step_ms_min']:.3f} ms), elastica {r['elastica_us']:.0f} us ({100 * r['elastica_fraction']:.1f} %)"
         )

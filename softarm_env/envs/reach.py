@@ -107,6 +107,14 @@ class SoftArmReachEnv(SoftArmEnv):
     Success (`info["is_success"]`): |tip - target| < `success_tolerance` and tip speed <
     `success_speed`.
 
+    `info` (SI units): every reward term; tip_position, tip_velocity, clamp_angle, clamp_velocity,
+    outer_length, clamp_moment, feed_force, load_ratio, target, distance, final_error (= distance,
+    m), is_success, optimal_alpha and optimal_length (the analytical (alpha*, l*) of the target: in
+    optimal mode the optimum of eq. 5.9, in workspace mode the configuration the target was drawn
+    from), length_error_vs_optimal (|l - l*| / l*), elastica_tip, elastica_branch; the
+    verification pair verification_tip_sim, verification_tip_elastica, verification_error (/ l);
+    unstable.
+
     ## Starting State
     Straight rod at rest, alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`) rad, l0 ~
     U(`length_range`). Target: workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi,

@@ -118,6 +118,15 @@ class SoftArmSleeveEnv(SoftArmEnv):
     - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
     - *reward_termination*: `-termination_penalty` at injection or ejection.
 
+    `info`: every reward term; tip_position, tip_velocity [m, m/s], sleeve_angle, clamp_angle,
+    clamp_velocity, outer_length [m], length_ratio, clamp_moment [N m], load, release_load, p_eq,
+    p_tr, outcome ("held", "injection", "ejection"), is_success, final_error (|l/l0 - target|),
+    elastica_tip and the verification pair verification_tip_sim, verification_tip_elastica,
+    verification_error (/ l: the clamped elastica of the current outer length at the sleeve
+    angle, the quasi-static shape without the sleeve balance); unstable. p_tr comes from
+    ``softarm_env.elastica.sleeve_map.transition_load`` for the massless-rod model with zeta = 0.04
+    (thesis ch. 12-13), the reference the MuJoCo rod is compared with, not a property of it.
+
     ## Starting State
     Straight rod at rest with l = l0 (the preset length), released at t = 0 at sleeve inclination
     alpha0 ~ U(`alpha_range`) rad and load p ~ U(`p_range`) (the tip mass is set accordingly).

@@ -83,7 +83,8 @@ def write_figures(out_dir: pathlib.Path, processes=None) -> list[pathlib.Path]:
     matplotlib.use("Agg")
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    p_tr = {d: sleeve.transition_load(np.radians(d), processes=processes) for d in PUBLISHED_P_TR}
+    degs = list(PUBLISHED_P_TR)
+    p_tr = {d: r.p_tr for d, r in zip(degs, sleeve.transition_loads(np.radians(degs), processes=processes))}
     rmap = sleeve.release_map(np.radians(np.arange(5.0, 90.0, 5.0)), np.geomspace(0.1, 30.0, 30),
                               processes=processes, progress=False)
     runs = {

@@ -16,18 +16,45 @@ Frames and signs (the analysis' conventions, DESIGN.md):
 Typical use (what the environments do)::
 
     arm = ArmModel(ArmParams.from_load_ratio(3.0), slide="locked", clamp_control="position")
-    arm.reset(alpha=0.0)
+    arm.reset(alpha=0.0)               # straight rod at rest; reset(alpha, length) in sleeve modes
     arm.set_clamp_target(0.5)          # rad (position servo) or rad/s (velocity servo)
     arm.step(10)                       # 10 physics steps of arm.timestep
     x, y = arm.tip_position()          # m
-    arm.clamp_moment(); arm.clamp_angle(); arm.outer_length(); arm.feed_force()
-    arm.release_tip()                  # throw: deactivate the tip weld
     arm.check()                        # raises SimulationDiverged on NaN / MuJoCo instability
 
+API (all SI units, world frame):
+
+=========================================  ==========================================================
+``ArmModel(params, **build_kwargs)``       kwargs of ``builder.build_spec``: backend, n_elements, slide
+                                           ("locked" | "feed" | "free"), clamp_control / feed_control
+                                           ("position" | "velocity"), rod_weight, rod_mass, rod_length,
+                                           timestep, clamp_gains, feed_gains, clamp_torque_limit,
+                                           feed_force_limit
+``reset(alpha=0.0, length=None)``          straight rod at rest, servo targets at the pose
+``step(n=1)``                              n physics steps
+``set_clamp_target(v)``                    angle [rad] or rate [rad/s]
+``set_feed_target(v)``                     outer length [m] or rate [m/s] (slide="feed")
+``release_tip()`` / ``tip_attached()``     deactivate the tip weld (throws)
+``set_tip_damping_ratio(zeta)``            tip damper c = 2 zeta sqrt(3 m B / l^3), eq. (12.3)
+``tip_position()`` / ``tip_velocity()``    (2,) arrays
+``rod_end_position()``, ``rod_shape()``    rod end (2,), rod vertices (n, 2)
+``clamp_angle()`` / ``clamp_velocity()``   alpha [rad], [rad/s]
+``clamp_torque()`` / ``clamp_moment()``    motor torque tau [N m]; M(0) = -tau
+``outer_length()`` / ``outer_length_rate``  l [m], dl/dt [m/s]
+``feed_force()``                           feed motor force along the outward axis [N]
+``exit_moment()``                          bending moment at the sleeve exit [N m] (sleeve modes)
+``configurational_force()``                M_e^2 / (2B) [N] applied at the exit (sleeve modes)
+``out_of_plane()``                         max |z| of rod and tip [m]
+``is_unstable()`` / ``check()``            divergence test / raise SimulationDiverged
+``save_state()`` / ``restore_state(s)``    full integration state (mjSTATE_INTEGRATION)
+``time``, ``timestep``, ``model``, ``data``, ``params``, ``backend``, ``n_elements``,
+``element_length``, ``slide_mode``
+=========================================  ==========================================================
+
 ``arm.model`` / ``arm.data`` are the raw ``MjModel`` / ``MjData``; every id and address used by
-the queries is looked up by name once, in the constructor. ``step`` is a bare loop over
-``mujoco.mj_step`` (plus one damping update per step only when the tip damper of eq. 12.3 is on
-and the length can change), so the per-step Python overhead is negligible.
+the queries is looked up by name once, in the constructor. In slide="locked" ``step`` is a bare
+loop over ``mujoco.mj_step``; in sleeve modes it also updates the channel springs, the
+configurational force and the tip damper (a few vectorised numpy operations per step).
 """
 
 from __future__ import annotations

@@ -1,0 +1,67 @@
+"""`softarm bench --quick` works and writes the binding JSON keys with finite values (issue 7).
+
+Speed is not asserted (that is what the bench reports); the checks are that every part ran, the
+binding keys are there for every env id and case, and the numbers are finite and physically
+sane: the tip error falls when elements are added, the rollout reproduces the Python loop.
+"""
+
+import json
+import math
+
+import pytest
+
+from softarm_env.bench import run_bench
+from softarm_env.bench.pyelastica_compare import CASES, pyelastica_available
+from softarm_env.envs import ENV_IDS
+
+
+def _finite(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    path = tmp_path_factory.mktemp("bench") / "bench.json"
+    result = run_bench(str(path), quick=True, progress=None)
+    return result, json.loads(path.read_text())
+
+
+def test_binding_keys_finite(quick):
+    _, data = quick
+    for key in ("env_steps_per_s", "env_overhead_ratio", "elastica_fraction"):
+        assert set(data[key]) == set(ENV_IDS), key
+        assert all(_finite(v) for v in data[key].values()), (key, data[key])
+    assert all(v > 0 for v in data["env_steps_per_s"].values())
+    assert all(v > 0 for v in data["env_overhead_ratio"].values())
+    assert all(0.0 <= v < 1.0 for v in data["elastica_fraction"].values())
+    assert _finite(data["async_scaling_2"]) and data["async_scaling_2"] > 0
+    if pyelastica_available():
+        assert set(data["pyelastica_speedup"]) == set(CASES)
+    assert all(_finite(v) and v > 0 for v in data["pyelastica_speedup"].values())
+
+
+def test_physics_curve(quick):
+    _, data = quick
+    rows = [r for r in data["physics"] if "error" not in r]
+    assert rows, data["physics"]
+    for r in rows:
+        assert {"backend", "n_elements", "steps_per_s", "tip_error"} <= set(r)
+        assert _finite(r["steps_per_s"]) and r["steps_per_s"] > 0
+        assert _finite(r["tip_error"]) and 0 <= r["tip_error"] < 0.2
+    for backend in {r["backend"] for r in rows}:
+        errs = [r["tip_error"] for r in sorted(rows, key=lambda r: r["n_elements"]) if r["backend"] == backend]
+        # Quick settling is short, but 5 -> 10 elements still cuts the error (second-order clamp).
+        assert errs[-1] < errs[0], (backend, errs)
+
+
+def test_rollout_matches_loop(quick):
+    result, _ = quick
+    b = result["batch"]
+    assert b["rollout_completed_steps"] == b["nstep"]
+    assert b["max_state_difference"] < 1e-9
+    assert b["rollout_1_vs_2_identical"]
+
+
+def test_targets_reported(quick):
+    result, _ = quick
+    assert {"env_overhead_ratio", "elastica_fraction", "async_scaling_2"} <= set(result["targets"])

@@ -1,0 +1,104 @@
+"""Tiny training runs through the CLI (training/train.py) in a subprocess, for each algorithm and env.
+
+The default run trains each algorithm once and each env once (PPO on Catapult, SAC on Reach, TD3
+on Sleeve: a few hundred steps, 16-unit nets, tiny buffers); the other six combinations are
+marked slow. Each run must leave a complete run folder whose model loads and acts.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = {
+    # n_steps x n_envs = 128 env steps per PPO update, one epoch.
+    "ppo": ["n_steps=64", "batch_size=32", "n_epochs=1", "policy_kwargs={net_arch: [16, 16]}"],
+    "sac": ["learning_starts=100", "buffer_size=1000", "batch_size=32", "policy_kwargs={net_arch: [16, 16]}"],
+    "td3": ["learning_starts=100", "buffer_size=1000", "batch_size=32", "policy_kwargs={net_arch: [16, 16]}"],
+}
+STEPS = 300
+DEFAULT_COMBOS = [("ppo", "SoftArmCatapult-v0"), ("sac", "SoftArmReach-v0"), ("td3", "SoftArmSleeve-v0")]
+ALL_COMBOS = [(a, e) for a in ("ppo", "sac", "td3") for e in ("SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0")]
+
+
+def _env_available(env_id):
+    from softarm_env.envs import ENV_SPECS
+
+    module = ENV_SPECS[env_id][0].split(":")[0]
+    return importlib.util.find_spec(module) is not None
+
+
+def _train(tmp_path, algo, env_id, n_envs=1):
+    if not _env_available(env_id):
+        pytest.skip(f"{env_id} is not implemented yet")
+    cmd = [
+        sys.executable, str(ROOT / "training" / "train.py"),
+        "--env", env_id, "--algo", algo, "--timesteps", str(STEPS), "--seed", "3",
+        "--n-envs", str(n_envs), "--log-folder", str(tmp_path), "--eval-freq", "150", "--eval-episodes", "1",
+        "--no-progress", "--hyperparams", *TINY[algo],
+    ]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    runs = sorted((tmp_path / algo).glob(f"{env_id}_*"))
+    assert len(runs) == 1
+    return runs[0]
+
+
+def _check_run(run, algo, env_id):
+    from softarm_env.demo import load_agent
+
+    for name in ("config.yml", "model.zip", "vecnormalize.pkl", "evaluations.npz", "progress.csv"):
+        assert (run / name).is_file(), name
+    assert list((run / "monitor").glob("*.monitor.csv"))
+    ev = np.load(run / "evaluations.npz")
+    assert ev["timesteps"].size >= 1 and ev["timesteps"][0] >= 150
+    agent = load_agent(run)
+    assert (agent.env_id, agent.algo) == (env_id, algo)
+    assert agent.model.num_timesteps >= STEPS
+    env = agent.make_env()
+    obs, _ = env.reset(seed=0)
+    for _ in range(3):
+        action = agent(obs)
+        assert action.shape == env.action_space.shape
+        assert np.all(np.abs(action) <= 1.0 + 1e-6)
+        obs, *_ = env.step(action)
+    env.close()
+
+
+@pytest.mark.parametrize("algo,env_id", DEFAULT_COMBOS)
+def test_tiny_training_run_gives_loadable_model(tmp_path, algo, env_id):
+    run = _train(tmp_path, algo, env_id)
+    _check_run(run, algo, env_id)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo,env_id", [c for c in ALL_COMBOS if c not in DEFAULT_COMBOS])
+def test_tiny_training_run_other_combinations(tmp_path, algo, env_id):
+    run = _train(tmp_path, algo, env_id)
+    _check_run(run, algo, env_id)
+
+
+@pytest.mark.slow
+def test_tiny_training_with_subproc_envs(tmp_path):
+    run = _train(tmp_path, "ppo", "SoftArmCatapult-v0", n_envs=2)
+    _check_run(run, "ppo", "SoftArmCatapult-v0")
+
+
+def test_cli_rejects_unknown_env_and_bad_override(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    base = [sys.executable, str(ROOT / "training" / "train.py"), "--algo", "ppo", "--log-folder", str(tmp_path), "--timesteps", "10"]
+    proc = subprocess.run(base + ["--env", "NoSuchEnv-v0"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "NoSuchEnv-v0" in proc.stderr
+    proc = subprocess.run(base + ["--env", "SoftArmCatapult-v0", "--hyperparams", "n_steps"], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "key=value" in proc.stderr

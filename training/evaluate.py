@@ -1,0 +1,73 @@
+"""Evaluate a trained agent against the scripted elastica and rigid-arm baselines; write JSON + mp4.
+
+    python training/evaluate.py --model training/models/SoftArmReach-v0 --episodes 100 --json OUT.json
+
+The agent (deterministic policy) and every baseline run the same seeded episodes, seeds
+``--seed + k`` (default base 1000000: apart from the training seeds 0.. and the EvalCallback seeds
+10000.., so the targets are held out). The JSON has the issue-6 keys: ``env_id``, ``episodes``,
+``success_rate`` (Reach, Sleeve), ``mean_final_error``, ``mean_length_error_vs_optimal`` (Reach in
+the optimal-length mode), ``mean_landing_distance`` (Catapult) and ``baselines`` {name: same
+metrics}; distances are in the env's units (landing distance / l; final error in m). The video
+(one episode of the agent, seed ``--seed``, rendered offscreen) goes to ``--video`` (default: the
+JSON path with ``.mp4``; ``--no-video`` skips it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
+
+import softarm_env  # noqa: E402,F401  (headless GL backend before mujoco is imported)
+from softarm_env.demo import evaluate_agent, load_agent, record_agent  # noqa: E402
+
+DEFAULT_SEED = 1_000_000
+CHECK_EPISODES = 3
+
+
+def build_parser():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--model", required=True, help="run folder or shipped folder (config.yml + model.zip)")
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help="first episode seed")
+    p.add_argument("--json", default=None, help="metrics JSON path (default: <model>/eval.json)")
+    p.add_argument("--video", default=None, help="mp4 path (default: the JSON path with .mp4)")
+    p.add_argument("--no-video", action="store_true")
+    p.add_argument("--no-baselines", action="store_true")
+    p.add_argument("--best", action="store_true", help="use best_model.zip (EvalCallback) instead of model.zip")
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.episodes < 1:
+        raise SystemExit(f"--episodes must be >= 1, got {args.episodes}")
+    t0 = time.perf_counter()
+    agent = load_agent(args.model, best=args.best)
+    metrics = evaluate_agent(agent, episodes=args.episodes, seed=args.seed, with_baselines=not args.no_baselines)
+    metrics["model"] = "best_model.zip" if args.best else "model.zip"
+    # The first few episodes alone, so that a test can re-run them quickly and compare
+    # (tests/test_training_shipped.py).
+    n_check = min(CHECK_EPISODES, args.episodes)
+    metrics["check"] = evaluate_agent(agent, episodes=n_check, seed=args.seed, with_baselines=False)
+    metrics["check"].pop("env_kwargs", None)
+    json_path = Path(args.json) if args.json else Path(args.model) / "eval.json"
+    if not args.no_video:
+        video = Path(args.video) if args.video else json_path.with_suffix(".mp4")
+        n, _, _ = record_agent(agent, video, seed=args.seed)
+        metrics["video"] = {"file": video.name, "frames": n, "seed": args.seed}
+    metrics["command"] = "python training/evaluate.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    json_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(json_path, "w") as f:
+        json.dump(metrics, f, indent=2, default=float)
+    print(json.dumps({k: v for k, v in metrics.items() if k != "env_kwargs"}, indent=2, default=float))
+    print(f"wrote {json_path} in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
