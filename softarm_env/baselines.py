@@ -9,8 +9,8 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
   at the optimal angle, landing on the same ground plane. It is an upper bound for every rigid
   throw with that motor (the speed limit is reached instantly), so beating it is a fair claim.
 * :class:`ElasticaReachPolicy` (SoftArmReach-v0): feed to the analytical length and turn to the
-  analytical clamp angle that put the quasi-static tip on the target, then correct with the
-  measured tip error.
+  analytical clamp angle that put the quasi-static tip on the target, then integrate the
+  measured tip error into small corrections of both.
 * :func:`sleeve_equilibrium_angle` (SoftArmSleeve-v0 helper): the inverse of p_eq(alpha), the
   sleeve inclination at which a load p is in quasi-static equilibrium (ch. 13). A feedback policy
   built on it (alpha -> alpha_eq(p(l)) with length and rate feedback) held the rod in at most
@@ -31,16 +31,18 @@ __all__ = [
     "sleeve_equilibrium_angle",
     "evaluate",
     "CATAPULT_SCRIPTED_SCORE",
-    "REACH_SCRIPTED_ERROR",
+    "REACH_SCRIPTED_SUCCESS",
 ]
 
 #: Documented score of ElasticaCatapultPolicy on SoftArmCatapult-v0 with default kwargs:
 #: mean landing distance / l over seeds 0..4 is at least this (checked in tests/test_envs_baselines.py).
 CATAPULT_SCRIPTED_SCORE = 3.0
 
-#: Documented score of ElasticaReachPolicy on SoftArmReach-v0 (workspace targets, no early stop):
-#: mean final tip error [m] over seeds 2..4 is at most this (the model's static error, few % of l).
-REACH_SCRIPTED_ERROR = 0.03
+#: Documented score of ElasticaReachPolicy on SoftArmReach-v0 (defaults, workspace targets):
+#: success rate over seeds 0..7 is at least this (measured 0.75; the misses are targets at large
+#: clamp angles, where the feed-sleeve model departs from the clamped elastica by ~10 % of l).
+#: In target_mode="optimal" it succeeds in none of 8 episodes (errors 12-30 cm, same cause).
+REACH_SCRIPTED_SUCCESS = 0.5
 
 
 class ElasticaCatapultPolicy:
@@ -135,26 +137,50 @@ def evaluate(env, policy, episodes=5, seed=0):
 
 
 class ElasticaReachPolicy:
-    """Servo the clamp angle and the length to the analytical configuration (alpha*, l*) of the target.
+    """Servo to the analytical configuration (alpha*, l*) of the target, then correct with the tip error.
 
-    Uses ``env.unwrapped.optimal_configuration`` (the elastica solution for the current target,
-    also in ``info``) and proportional commands saturated at the motor limits. No learning and no
-    use of the measured tip: it shows how well the quasi-static elastica alone places the tip.
+    Feedforward: ``env.unwrapped.optimal_configuration`` (the elastica solution for the current
+    target, also in ``info``). Feedback (``feedback=True``): the measured tip error e = target - tip
+    is integrated into corrections of the commanded angle (tangential part / r) and length (radial
+    part), because a longer arm mostly moves the tip outwards and a turn mostly moves it around.
+    Commands are proportional and saturated at the motor limits. Stateful: ``reset()`` per episode.
     """
 
-    def __init__(self, env, angle_gain=3.0, length_gain=20.0):
+    def __init__(self, env, angle_gain=3.0, length_gain=20.0, feedback=True, integral_gain=1.5):
         self._env = env.unwrapped
         self._sl = self._env._obs_slices
         self.angle_gain = float(angle_gain)
         self.length_gain = float(length_gain)
+        self.feedback = bool(feedback)
+        self.integral_gain = float(integral_gain)
+        self.reset()
+
+    def reset(self):
+        self._da = 0.0
+        self._dl = 0.0
 
     def __call__(self, obs):
         u = self._env
+        L = u.length_range[1]
         alpha_t, ell_t = u.optimal_configuration
         alpha = float(obs[self._sl["clamp_angle"]][2]) * math.pi
-        ell = float(obs[self._sl["outer_length"]][0]) * u.length_range[1]
-        a0 = np.clip(self.angle_gain * (alpha_t - alpha) / u._w_speed, -1.0, 1.0)
-        a1 = np.clip(self.length_gain * (ell_t - ell) / u._v_feed, -1.0, 1.0)
+        ell = float(obs[self._sl["outer_length"]][0]) * L
+        if self.feedback:
+            tip = obs[self._sl["tip_position"]].astype(float) * L
+            err = obs[self._sl["target_error"]].astype(float) * L
+            r = max(math.hypot(tip[0], tip[1]), 1e-6)
+            ur = tip / r
+            ut = np.array([-ur[1], ur[0]])  # direction of increasing polar angle (ccw)
+            near = abs(alpha - (alpha_t + self._da)) < 0.05 and abs(ell - (ell_t + self._dl)) < 0.01
+            if near:  # integrate only once the servo has arrived, to avoid wind-up
+                dt = u.dt
+                self._da += self.integral_gain * dt * float(err @ ut) / r
+                self._dl += self.integral_gain * dt * float(err @ ur)
+        a_cmd = alpha_t + self._da
+        l_min, l_max = u.length_range
+        l_cmd = min(max(ell_t + self._dl, l_min), l_max)
+        a0 = np.clip(self.angle_gain * (a_cmd - alpha) / u._w_speed, -1.0, 1.0)
+        a1 = np.clip(self.length_gain * (l_cmd - ell) / u._v_feed, -1.0, 1.0)
         return np.array([a0, a1], dtype=np.float32)
 
 

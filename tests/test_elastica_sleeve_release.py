@@ -166,3 +166,14 @@ def test_release_rejects_bad_input(kwargs):
 
 def test_release_accepts_alpha_up_to_pi():
     assert simulate_release(1.0, math.pi, max_step=0.1).outcome == "ejection"
+
+
+@pytest.mark.slow
+def test_undamped_release_can_oscillate_for_long():
+    """The documented exception to the thesis footnote: at 60 deg and p = 0.3 (~0.32 p_tr) the
+    undamped rod neither injects nor ejects within tau = 200 (nor 1500, checked by hand); it keeps
+    oscillating with lambda between ~0.25 and ~1, energy conserved."""
+    r = simulate_release(0.3, math.radians(60), 0.0, tau_max=200.0, injection_ratio=0.01, max_step=0.5)
+    assert r.outcome == "undecided" and r.terminated_by == "tau_max"
+    assert 0.1 < r.lam.min() and r.lam.max() < 1.5
+    assert r.energy_residual_max < 1e-5

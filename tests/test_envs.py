@@ -68,6 +68,16 @@ def test_register_does_not_import_mujoco():
     subprocess.run([sys.executable, "-c", code], check=True, cwd=".")
 
 
+def test_make_with_module_prefix_fresh_process():
+    """gym.make("softarm_env:...") imports softarm_env, whose __init__ must call register_envs()."""
+    import softarm_env as pkg
+
+    if "register_envs" not in open(pkg.__file__).read():
+        pytest.skip("softarm_env/__init__.py does not call register_envs() yet (the lead adds it)")
+    code = "import gymnasium as gym; e = gym.make('softarm_env:SoftArmCatapult-v0'); e.reset(seed=0); e.step(e.action_space.sample())"
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=".")
+
+
 def test_make_with_module_prefix():
     env = gym.make("softarm_env:SoftArmCatapult-v0")
     obs, _ = env.reset(seed=0)

@@ -10,7 +10,7 @@ import pytest
 import softarm_env  # noqa: F401
 from softarm_env.baselines import (
     CATAPULT_SCRIPTED_SCORE,
-    REACH_SCRIPTED_ERROR,
+    REACH_SCRIPTED_SUCCESS,
     ElasticaCatapultPolicy,
     ElasticaReachPolicy,
     evaluate,
@@ -44,11 +44,10 @@ def test_catapult_scripted_beats_rigid_arm():
     env.close()
 
 
-def test_reach_scripted_policy_places_tip_near_target():
-    env = gym.make("SoftArmReach-v0", terminate_on_success=False)
-    m = evaluate(env, ElasticaReachPolicy(env), episodes=3, seed=2)
-    # The analytical (alpha*, l*) puts the simulated tip within the model's static error (few % of l).
-    assert m["mean_final_error"] < REACH_SCRIPTED_ERROR
+def test_reach_scripted_policy_success_rate():
+    env = gym.make("SoftArmReach-v0")
+    m = evaluate(env, ElasticaReachPolicy(env), episodes=8, seed=0)
+    assert m["success_rate"] >= REACH_SCRIPTED_SUCCESS
     env.close()
 
 

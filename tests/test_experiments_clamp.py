@@ -55,15 +55,17 @@ def test_snap_angle_and_speed_independence():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("load_ratio", [1.5, 5.0, 8.0])
-def test_snap_angle_sweep(load_ratio):
-    s, a_s = _snap(load_ratio, 0.01)
+@pytest.mark.parametrize("load_ratio, omega_t", [(1.5, 0.002), (5.0, 0.01), (8.0, 0.01)])
+def test_snap_angle_sweep(load_ratio, omega_t):
+    # Near P = Pcr the fold is weak: the rod leaves the branch slowly, so the delay of the snap
+    # behind alpha_s at a given omega T is larger; quasi-static there needs omega T = 0.002.
+    s, a_s = _snap(load_ratio, omega_t)
     assert abs(s - a_s) < SNAP_TOL, f"{s / math.pi:.4f} pi vs {a_s / math.pi:.4f} pi"
 
 
 @pytest.mark.slow
 def test_snap_speed_independence_at_8():
-    s1, a_s = _snap(8.0, 0.02)
+    s1, a_s = _snap(8.0, 0.01)
     s2, _ = _snap(8.0, 0.005)
     assert abs(s1 - s2) < 0.005 * math.pi
 

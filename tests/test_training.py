@@ -43,7 +43,7 @@ def _train(tmp_path, algo, env_id, n_envs=1):
     cmd = [
         sys.executable, str(ROOT / "training" / "train.py"),
         "--env", env_id, "--algo", algo, "--timesteps", str(STEPS), "--seed", "3",
-        "--n-envs", str(n_envs), "--log-folder", str(tmp_path), "--eval-freq", "150", "--eval-episodes", "1",
+        "--n-envs", str(n_envs), "--log-folder", str(tmp_path), "--eval-freq", "300", "--eval-episodes", "1",
         "--no-progress", "--hyperparams", *TINY[algo],
     ]
     env = dict(os.environ, PYTHONPATH=str(ROOT))

@@ -1,4 +1,5 @@
-"""Training callbacks: a tqdm progress bar (SB3's own needs ``rich``, which the project does not install)."""
+"""Training callbacks: a tqdm progress bar (SB3's own needs ``rich``, which the project does not
+install) and a wall-clock budget."""
 
 from __future__ import annotations
 
@@ -27,3 +28,25 @@ class TqdmCallback(BaseCallback):
     def _on_training_end(self) -> None:
         self._bar.n = min(self.num_timesteps, self.total)
         self._bar.close()
+
+
+class WallClockLimit(BaseCallback):
+    """Stop ``model.learn`` once ``minutes`` of wall time have passed (the run then ends normally)."""
+
+    def __init__(self, minutes: float):
+        super().__init__()
+        self.seconds = 60.0 * float(minutes)
+        self.stopped_at = None
+
+    def _on_training_start(self) -> None:
+        import time
+
+        self._t0 = time.monotonic()
+
+    def _on_step(self) -> bool:
+        import time
+
+        if time.monotonic() - self._t0 > self.seconds:
+            self.stopped_at = int(self.num_timesteps)
+            return False
+        return True

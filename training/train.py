@@ -48,6 +48,7 @@ def build_parser():
     p.add_argument("--eval-episodes", type=int, default=None, help="episodes per evaluation (default: YAML or 10)")
     p.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
     p.add_argument("--torch-threads", type=int, default=1, help="torch CPU threads (the machine is shared)")
+    p.add_argument("--max-minutes", type=float, default=None, help="stop after this wall time (the 1 h budget)")
     p.add_argument("--ship", default=None, help="copy model + stats + config into this folder at the end")
     p.add_argument("--verbose", type=int, default=0)
     return p
@@ -91,6 +92,10 @@ def _probe_info_keys(env_id, env_kwargs):
 
 
 def train(args) -> Path:
+    # Cheap checks first: a typo should fail before torch is imported.
+    hp = load_hyperparams(args.algo, args.env)
+    hp.update(parse_key_values(args.hyperparams, "--hyperparams"))
+    extra_env_kwargs = parse_key_values(args.env_kwargs, "--env-kwargs")
     import torch
 
     torch.set_num_threads(max(1, args.torch_threads))
@@ -102,14 +107,12 @@ def train(args) -> Path:
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    from training.callbacks import TqdmCallback
+    from training.callbacks import TqdmCallback, WallClockLimit
 
     register()
     env_id, algo = args.env, args.algo
-    hp = load_hyperparams(algo, env_id)
-    hp.update(parse_key_values(args.hyperparams, "--hyperparams"))
     env_kwargs = dict(hp.get("env_kwargs") or {})
-    env_kwargs.update(parse_key_values(args.env_kwargs, "--env-kwargs"))
+    env_kwargs.update(extra_env_kwargs)
     timesteps = int(args.timesteps if args.timesteps is not None else hp["n_timesteps"])
     n_envs = int(args.n_envs if args.n_envs is not None else hp.get("n_envs", 1))
     eval_freq = int(args.eval_freq if args.eval_freq is not None else hp.get("eval_freq", 10_000))
@@ -184,6 +187,9 @@ def train(args) -> Path:
             verbose=0,
         )
     ]
+    limit = WallClockLimit(args.max_minutes) if args.max_minutes else None
+    if limit is not None:
+        callbacks.append(limit)
     if not args.no_progress:
         callbacks.append(TqdmCallback(timesteps, desc=f"{algo} {env_id}"))
     t0 = time.perf_counter()
@@ -193,6 +199,10 @@ def train(args) -> Path:
     if norm_kwargs is not None:
         env.save(str(run / "vecnormalize.pkl"))
     config["wall_time_s"] = round(wall, 1)
+    config["trained_timesteps"] = int(model.num_timesteps)
+    if limit is not None:
+        config["max_minutes"] = args.max_minutes
+        config["stopped_by_wall_clock"] = limit.stopped_at is not None
     config["finished"] = datetime.datetime.now().isoformat(timespec="seconds")
     save_yaml(config, run / "config.yml")
     env.close()

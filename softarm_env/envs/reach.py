@@ -102,7 +102,8 @@ class SoftArmReachEnv(SoftArmEnv):
       angle and length) and Phi = 0 at a terminal state; it leaves the optimal policy unchanged
       when `shaping_gamma` equals the agent's discount (Ng et al. 1999).
     - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
-    - *reward_success*: `success_bonus` at the step that succeeds.
+    - *reward_success*: `success_bonus` at every step that meets the success condition (once, if
+      `terminate_on_success`).
 
     Success (`info["is_success"]`): |tip - target| < `success_tolerance` and tip speed <
     `success_speed`.

@@ -133,13 +133,13 @@ class RotationResult:
     out_of_plane: float
 
 
-def detect_snap(alpha, clamp_moment, tip_acceleration, threshold=0.5):
+def detect_snap(alpha, clamp_moment, tip_acceleration, threshold=0.2, quiet=0.005):
     """Snap-back as in the thesis (ch. 7): a sign change of M(0) that comes with an acceleration peak.
 
     Scans the sign changes of M(0) in order; the first one with max |a_tip| / g > ``threshold``
     within the dynamic event around it is the snap. The snap angle is the clamp angle at the onset
     of that event: the last sample before the acceleration peak at which |a_tip| / g is still below
-    ``threshold`` / 100 (the rod leaves the quasi-static branch there; the clamp turns by only omega
+    ``quiet`` (the rod leaves the quasi-static branch there; the clamp turns by only omega
     times the jump duration meanwhile). Returns (snap_angle, index) or (None, None).
     """
     m = np.asarray(clamp_moment)
@@ -151,8 +151,8 @@ def detect_snap(alpha, clamp_moment, tip_acceleration, threshold=0.5):
         window = a[lo:hi]
         if window.size and window.max() > threshold:
             peak = lo + int(np.argmax(window))
-            quiet = np.flatnonzero(a[:peak] < 0.01 * threshold)
-            onset = int(quiet[-1]) if quiet.size else peak
+            calm = np.flatnonzero(a[:peak] < quiet)
+            onset = int(calm[-1]) if calm.size else peak
             return float(alpha[onset]), onset
     return None, None
 

@@ -161,9 +161,13 @@ def run_verify(out_dir, fast: bool = False) -> dict:
     if sleeve is not None and not fast:
         for a_deg in release_alphas:
             p_tr_curve[a_deg] = sleeve.transition_load(math.radians(a_deg), processes=1)
+            row("transition load p_tr", f"alpha={a_deg} deg", f"{p_tr_curve[a_deg]:.4g}", f"{P_TR_PUBLISHED[a_deg]}",
+                abs(p_tr_curve[a_deg] / P_TR_PUBLISHED[a_deg] - 1.0), 0.01)
+        label = r"$p_{tr}$ (analysis, softarm_env.elastica.sleeve)"
     else:
         p_tr_curve = {a: P_TR_PUBLISHED[a] for a in sorted(P_TR_PUBLISHED)}
-    ax.plot(list(p_tr_curve), list(p_tr_curve.values()), "k-", label=r"$p_{tr}$ (analysis)")
+        label = r"$p_{tr}$ (thesis values)"
+    ax.plot(list(p_tr_curve), list(p_tr_curve.values()), "k-", label=label)
     ax.plot([], [], "o", color="C0", label="MuJoCo: injection")
     ax.plot([], [], "x", color="C3", label="MuJoCo: ejection")
     ax.set_yscale("log")

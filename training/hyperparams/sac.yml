@@ -3,7 +3,10 @@
 # How they were chosen: start from the zoo's MuJoCo SAC settings (lr 3e-4, batch 256, tau 0.005,
 # auto entropy), then shrink what the 2-core CPU budget (~1 h per run) cannot afford: 128-unit
 # nets instead of 256 (the observations are 15-20 low-level features; a 128x128 critic fits the
-# short-run curves as well and halves the update cost), one gradient step per two env steps.
+# short-run curves as well), and one gradient step per FOUR env steps: on the shared 2-core
+# machine one SAC update costs ~50 ms (torch op overhead under contention, measured with
+# 64- to 256-unit nets alike), so a 1:1 update ratio caps training at ~20 env steps/s, i.e.
+# ~70k steps an hour; 1:4 trades sample efficiency for ~3x more experience in the same hour.
 # gamma = 0.99 matches the envs' default shaping_gamma (train.py passes gamma to shaping_gamma so
 # the potential-based shaping stays policy invariant).
 
@@ -18,7 +21,7 @@ SoftArmCatapult-v0:
   learning_starts: 2000
   gamma: 0.99
   tau: 0.005
-  train_freq: 2
+  train_freq: 4
   gradient_steps: 1
   policy_kwargs: {net_arch: [128, 128]}
   eval_freq: 10000
@@ -34,11 +37,12 @@ SoftArmReach-v0:
   learning_starts: 2000
   gamma: 0.99
   tau: 0.005
-  train_freq: 2
+  train_freq: 4
   gradient_steps: 1
   policy_kwargs: {net_arch: [128, 128]}
   eval_freq: 10000
-  eval_episodes: 10
+  # 200-step episodes: 5 evaluation episodes keep the EvalCallback at ~10 % of the hour.
+  eval_episodes: 5
 
 SoftArmSleeve-v0:
   n_timesteps: 100000
@@ -50,7 +54,7 @@ SoftArmSleeve-v0:
   learning_starts: 2000
   gamma: 0.99
   tau: 0.005
-  train_freq: 2
+  train_freq: 4
   gradient_steps: 1
   policy_kwargs: {net_arch: [128, 128]}
   eval_freq: 10000
