@@ -81,8 +81,8 @@ class Agent:
 def load_agent(model_dir, best=False) -> Agent:
     """Load an agent from a run folder or a shipped folder (``config.yml`` + ``model.zip``).
 
-    ``best=True`` loads ``best_model.zip`` (the EvalCallback's best checkpoint) instead of the
-    final model. ``vecnormalize.pkl``, where present, supplies the observation normalisation
+    ``best=True`` loads ``best_model.zip`` (the EvalCallback's best checkpoint, with its own
+    ``best_vecnormalize.pkl``) instead of the final model. ``vecnormalize.pkl``, where present, supplies the observation normalisation
     (frozen: ``training=False``).
     """
     import yaml
@@ -107,7 +107,9 @@ def load_agent(model_dir, best=False) -> Agent:
     torch.set_num_threads(1)  # the same arithmetic as the evaluation that wrote eval.json
     model = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo].load(str(zip_path), device="cpu")
     normalizer = None
-    vn_path = path / "vecnormalize.pkl"
+    vn_path = path / ("best_vecnormalize.pkl" if best else "vecnormalize.pkl")
+    if best and not vn_path.is_file():
+        vn_path = path / "vecnormalize.pkl"
     if vn_path.is_file():
         with open(vn_path, "rb") as f:
             normalizer = pickle.load(f)  # VecNormalize pickles without its venv; normalize_obs needs none

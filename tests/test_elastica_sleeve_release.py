@@ -114,10 +114,12 @@ def test_small_displacement_regime_changes_nothing_measurable():
 
 @pytest.mark.parametrize("deg, p", [(15, 3.0), (30, 1.87), (45, 0.92)])
 def test_undamped_release_ends_ejected(deg, p):
-    """Thesis footnote in ch. 13: without dissipation the rod ends ejected. In this model the
-    undamped rod rebounds from deep inside the sleeve (lambda down to 0.12-0.3 here) and is thrown
-    out within tau ~ 20. (Documented exception: at 60 deg and p = 0.3 it is still oscillating, not
-    ejected, at tau = 400 — see the report; not run here, it takes ~40 s.)"""
+    """Thesis footnote in ch. 13: without dissipation the rod ends ejected. In this model that holds
+    for these loads: the undamped rod rebounds from deep inside the sleeve (lambda down to 0.12-0.3)
+    and is thrown out within tau ~ 25. It is not universal here (long runs, tau_max = 1500,
+    injection_ratio = 0.01, energy conserved to 1e-6): at 60 deg, p = 0.3 and 0.5 the rod is still
+    oscillating at tau = 1500 (see the slow test below), and at 45 deg, p = 0.5 and 30 deg, p = 1.0
+    it reaches lambda = 0.01 — without damping that is not a proven final injection."""
     r = simulate_release(p, math.radians(deg), 0.0, tau_max=100.0, injection_ratio=0.01, max_step=0.1)
     assert r.outcome == "ejection"
     assert r.lam.min() < 0.5  # it went deep in and came back

@@ -143,3 +143,34 @@ def test_save_restore_state_is_exact():
     arm.restore_state(s)
     arm.step(30)
     assert np.array_equal(arm.tip_position(), tip_a)
+
+
+def test_velocity_servo_and_torque_limit():
+    prm = ArmParams.from_load_ratio(0.5, damping=Damping(1e-2, 5e-3, 1.0))
+    arm = ArmModel(prm, n_elements=8, clamp_control="velocity")
+    arm.reset(alpha=0.0)
+    arm.set_clamp_target(0.5)  # rad/s
+    arm.step(500)  # 1 s
+    assert arm.clamp_velocity() == pytest.approx(0.5, rel=2e-2)
+    # A torque limit below the load moment: the motor saturates at it and the arm falls back.
+    limit = 0.2 * prm.load * prm.length
+    weak = ArmModel(prm, n_elements=8, clamp_torque_limit=limit)
+    weak.reset(alpha=math.pi / 2)
+    weak.step(500)
+    assert weak.clamp_torque() == pytest.approx(limit, rel=1e-9)
+    assert weak.clamp_angle() < math.pi / 2 - 0.05
+
+
+def test_feed_servo_moves_the_outer_length(rod_backend):
+    if rod_backend != "flex":
+        pytest.skip("sleeve modes need the flex backend")
+    prm = ArmParams.from_p(1.0, damping=Damping(1e-2, 5e-3, 1.0))
+    arm = ArmModel(prm, n_elements=10, slide="feed")
+    arm.reset(alpha=0.0)  # hanging down
+    target = 0.8 * prm.length
+    arm.set_feed_target(target)
+    arm.step(1000)
+    assert arm.outer_length() == pytest.approx(target, abs=1e-3 * prm.length)
+    # Hanging straight: the feed motor carries the weight, F = -P (outward axis points down).
+    assert arm.feed_force() == pytest.approx(-prm.load, rel=1e-2)
+    assert arm.tip_position() == pytest.approx([0.0, -target], abs=1e-3 * prm.length)

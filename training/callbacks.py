@@ -50,3 +50,21 @@ class WallClockLimit(BaseCallback):
             self.stopped_at = int(self.num_timesteps)
             return False
         return True
+
+
+class SaveVecNormalizeOnBest(BaseCallback):
+    """EvalCallback's ``callback_on_new_best``: store the VecNormalize statistics next to best_model.zip.
+
+    The statistics keep moving during training, so the best checkpoint needs its own copy
+    (``best_vecnormalize.pkl``) to be evaluated with the normalisation it was trained against.
+    """
+
+    def __init__(self, path):
+        super().__init__()
+        self.path = str(path)
+
+    def _on_step(self) -> bool:
+        vec = self.model.get_vec_normalize_env()
+        if vec is not None:
+            vec.save(self.path)
+        return True

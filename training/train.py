@@ -50,6 +50,8 @@ def build_parser():
     p.add_argument("--torch-threads", type=int, default=1, help="torch CPU threads (the machine is shared)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop after this wall time (the 1 h budget)")
     p.add_argument("--ship", default=None, help="copy model + stats + config into this folder at the end")
+    p.add_argument("--final-eval", type=int, default=0, metavar="N",
+                   help="with --ship: then run training/evaluate.py on it over N episodes (writes eval.json + mp4)")
     p.add_argument("--verbose", type=int, default=0)
     return p
 
@@ -107,7 +109,7 @@ def train(args) -> Path:
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    from training.callbacks import TqdmCallback, WallClockLimit
+    from training.callbacks import SaveVecNormalizeOnBest, TqdmCallback, WallClockLimit
 
     register()
     env_id, algo = args.env, args.algo
@@ -183,6 +185,7 @@ def train(args) -> Path:
             eval_freq=max(1, eval_freq // n_envs),
             log_path=str(run),
             best_model_save_path=str(run),
+            callback_on_new_best=SaveVecNormalizeOnBest(run / "best_vecnormalize.pkl") if norm_kwargs is not None else None,
             deterministic=True,
             verbose=0,
         )
@@ -209,6 +212,10 @@ def train(args) -> Path:
     eval_env.close()
     if args.ship:
         ship(run, Path(args.ship))
+        if args.final_eval:
+            from training.evaluate import main as evaluate_main
+
+            evaluate_main(["--model", str(args.ship), "--episodes", str(args.final_eval)])
     print(f"run folder: {run}  ({wall:.0f} s)")
     return run
 
@@ -227,7 +234,7 @@ def _env_arguments(env_id):
 def ship(run: Path, dest: Path) -> None:
     """Copy what loading the agent needs (model, VecNormalize stats, config, eval log) into ``dest``."""
     dest.mkdir(parents=True, exist_ok=True)
-    for name in ("model.zip", "vecnormalize.pkl", "config.yml", "evaluations.npz"):
+    for name in ("model.zip", "vecnormalize.pkl", "config.yml", "evaluations.npz", "best_model.zip", "best_vecnormalize.pkl"):
         if (run / name).exists():
             shutil.copy2(run / name, dest / name)
 

@@ -21,8 +21,8 @@ and as fairly as we can:
   ``EndpointForces`` with the dead load on the last node, ``PositionVerlet`` (the examples'
   stepper), ``AnalyticalLinearDamper`` with ``uniform_damping_constant`` (the recommended,
   unconditionally stable damper).
-* The time step is the largest stable one, found by bisection (a probe run stays finite and
-  bounded). It is set by the shear–rotation mode of the Cosserat element,
+* The time step is the largest stable one: bisection with a probe run (finite and bounded
+  after 20000 steps), then backed off by 5 % steps until the whole settling run is stable. It is set by the shear–rotation mode of the Cosserat element,
   omega^2 = k G A / (rho I), so it does not grow when elements are removed.
 * The element count is the smallest of a ladder that meets 1 %.
 * Statics do not depend on inertia, so the accuracy runs use the rod's own inertia only (no
@@ -164,7 +164,7 @@ def rod_first_mode(params):
     return 3.516 * math.sqrt(params.bending_stiffness / (mu * params.length**4))
 
 
-def largest_stable_dt(load_ratio, n_elements, probe_steps=8000, iterations=5):
+def largest_stable_dt(load_ratio, n_elements, probe_steps=20000, iterations=5):
     """Largest PositionVerlet step [s] for which a probe of ``probe_steps`` steps stays bounded.
 
     Bisection (geometric) between 0.5 and 2 times the shear–rotation estimate; returns the
@@ -302,7 +302,16 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
         for n in ((10,) if quick else ladder):
             p = ArmParams.from_load_ratio(r, preset=PRESET)
             dt = 0.9 * shear_rotation_dt(p) if quick else largest_stable_dt(r, n)
-            row = settle_pyelastica(r, n, dt, periods=0.5 if quick else 10.0)
+            # Near the bound the instability grows slowly, so a step that passed the probe can
+            # still fail over the full run: back off by 5 % until the whole run is stable.
+            for _ in range(10):
+                try:
+                    row = settle_pyelastica(r, n, dt, periods=0.5 if quick else 10.0)
+                    break
+                except RuntimeError:
+                    dt *= 0.95
+            else:
+                raise RuntimeError(f"PyElastica unstable at every time step tried ({case}, N = {n})")
             pe_rows.append(row)
             if progress:
                 progress(f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  {row['wall_per_sim_s']:.3g} s/sim s")

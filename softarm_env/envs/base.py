@@ -11,13 +11,19 @@ What lives here, and why it is common:
   of the model needs it).
 * Input checks: every constructor argument is validated (``ValueError`` naming it); a NaN/inf
   action raises ``ValueError``.
-* Divergence: a non-finite state or MuJoCo's bad-acceleration warning ends the episode with
+* Divergence: a non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings ends the episode with
   ``terminated=True`` and ``info["unstable"] = True``; the returned observation is the last finite
   one, and the next ``reset`` rebuilds the state from scratch (``mj_resetData``), so a vector env
   never crashes.
 * The quasi-static elastica prediction of the clamped rod on the branch it is on
-  (:func:`branch_prediction`), through the vectorised fast path
-  :func:`softarm_env.elastica.clamp_fast.stable_branch_state` (~25 us a call).
+  (:func:`branch_prediction`), through the fast path
+  :func:`softarm_env.elastica.clamp_fast.stable_branch_state` (~25-40 us a call), or from a
+  per-load-ratio table of it (:class:`BranchTable`, ~1 us, error < 1e-5 l) where the load ratio
+  is fixed during an episode (Catapult); :class:`SnapAngleTable` for alpha_s(P/Pcr) inside step.
+* :func:`set_tip_mass`: the tip mass changed in place for domain randomisation (a stop-gap
+  until ``ArmModel`` offers it).
+* The control step: ``step`` calls ``ArmModel.step(frame_skip)``, which runs bare ``mj_step``
+  calls (plus, in the sleeve modes, the model's own per-step channel update).
 * Rendering: ``rgb_array`` offscreen through the backend ``import softarm_env`` chose (OSMesa
   headless, EGL with a GPU); a failure to create a GL context raises a ``RuntimeError`` saying
   which system package to install. ``human`` opens MuJoCo's viewer.
@@ -177,8 +183,6 @@ def set_tip_mass(arm, mass):
     what ArmModel derived from the mass (``params.tip_mass``, the cached ``_tip_mass`` used for the
     configurational force, and the mass-proportional tip damping A m).
     """
-    import dataclasses  # noqa: F401  (params.replace validates the new mass)
-
     m = arm.model
     body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
     old = float(m.body_mass[body])

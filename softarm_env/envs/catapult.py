@@ -94,8 +94,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
       terminal state (Ng et al. 1999: it does not change the optimal policy when `shaping_gamma`
       equals the agent's discount). Potentials: landing `landing_shaping_weight` x_pred / l (the
       ballistic landing point of the mass if released now); snap `-snap_shaping_weight`
-      max(alpha_s - alpha, 0) / pi before the release (0 after: it draws a random policy towards
-      the snap angle, which it would otherwise rarely reach); energy `energy_shaping_weight`
+      max(alpha_s - alpha, 0) / pi before the release (0 after; off by default: the jump of this
+      potential at the release rewards early releases in the short run); energy `energy_shaping_weight`
       Delta E(alpha) / E_R before the release (0 after), Delta E from ``energy_difference``
       (alpha clipped to the bistable range [2 pi - alpha_s, alpha_s]).
     - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
@@ -131,7 +131,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `timestep`               | float | `0.002`            | s     | physics step |
     | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
     | `landing_shaping_weight` | float | `1.0`              | -     | weight of the landing-prediction potential |
-    | `snap_shaping_weight`    | float | `1.0`              | -     | weight of the snap-angle potential |
+    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential |
     | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential |
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
@@ -166,7 +166,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         timestep: float = 0.002,
         distance_weight: float = 1.0,
         landing_shaping_weight: float = 1.0,
-        snap_shaping_weight: float = 1.0,
+        snap_shaping_weight: float = 0.0,
         energy_shaping_weight: float = 0.0,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.001,

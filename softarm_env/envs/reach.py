@@ -11,7 +11,7 @@ from scipy.interpolate import CubicSpline
 
 from ..elastica import optimal_arm
 from ..elastica.clamp_fast import stable_branch_state
-from ..models import ArmModel, ArmParams, Damping
+from ..models import ArmModel, Damping
 from ..models.backends import resolve_backend
 from ..models.params import PRESETS
 from .base import (
@@ -132,7 +132,7 @@ class SoftArmReachEnv(SoftArmEnv):
     |------------------------|-------|------------------------------------------|-------|-------------|
     | `preset`               | str   | `"catapult_short"`                       | -     | material and section preset (its length is replaced by the range) |
     | `backend`              | str   | `"auto"`                                 | -     | rod backend: "auto", "flex" or "cable" |
-    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error ~1-3 % l) |
+    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error vs the elastica, current feed model: 3 % l at l = 0.33 m, alpha = pi/2; 12 % at l = 0.2 m, alpha = 0.84 pi) |
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
     | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
     | `target_mode`          | str   | `"workspace"`                            | -     | "workspace" or "optimal" |

@@ -142,7 +142,15 @@ class ArmModel:
         # Stiffness inside: 1e3 bending-element stiffnesses B/h^3, so the inner rod stays straight
         # to ~1e-3 of the transverse load scale; the taper spans the exit, x in [-h, h].
         self.channel_stiffness = 1e3 * params.bending_stiffness / self.element_length**3
+        self._taper_x = np.linspace(-1.0, 1.0, 201) * self.element_length
+        self._taper_k = 0.5 * self.channel_stiffness * (1.0 - np.sin(0.5 * np.pi * np.linspace(-1.0, 1.0, 201)))
         self.configurational_force_on = True
+        # Cached array views (MjModel/MjData attribute access costs ~1 us each per step).
+        self._qpos, self._qvel, self._qacc = self.data.qpos, self.data.qvel, self.data.qacc
+        self._xpos, self._eq_active, self._qfrc_applied = self.data.xpos, self.data.eq_active, self.data.qfrc_applied
+        self._jnt_stiffness, self._dof_damping = m.jnt_stiffness, m.dof_damping
+        self._gravity = np.array(m.opt.gravity)
+        self._half_inv_b = 0.5 / params.bending_stiffness
         self._exit_moment = 0.0
         self._configurational_force = 0.0
         self._tip_mass = float(m.body_subtreemass[self._tip_body])
@@ -212,32 +220,36 @@ class ArmModel:
         ch. 12). A discrete channel cannot produce this force by itself: its restraint acts on
         vertices, so between vertex crossings it does no work on sliding.
         """
-        m, d = self.model, self.data
-        a = self.element_length
-        x = d.qpos[self._slide_qadr] - self._channel_offset + d.qpos[self._channel_x]
-        u = np.clip(x / a, -1.0, 1.0)
-        m.jnt_stiffness[self._channel_yjnt] = 0.5 * self.channel_stiffness * (1.0 - np.sin(0.5 * np.pi * u))
-        if self.configurational_force_on and d.eq_active[self._tip_eq]:
+        qpos = self._qpos
+        x = qpos[self._slide_qadr] - self._channel_offset + qpos[self._channel_x]
+        # k(x) from a fine table of the taper profile (one vectorised call per step).
+        self._jnt_stiffness[self._channel_yjnt] = np.interp(x, self._taper_x, self._taper_k)
+        if self.configurational_force_on and self._eq_active[self._tip_eq]:
             self._exit_moment = self._end_moment()
-            f = self._exit_moment**2 / (2.0 * self.params.bending_stiffness)
+            f = self._exit_moment * self._exit_moment * self._half_inv_b
         else:
             self._exit_moment = 0.0
             f = 0.0
-        d.qfrc_applied[self._slide_dadr] = f
+        self._qfrc_applied[self._slide_dadr] = f
         self._configurational_force = f
 
     def _end_moment(self):
-        # Moment about the exit (the origin) of the force the tip mass exerts on the rod end.
-        d = self.data
+        """Moment about the exit (the origin) of the force the tip mass exerts on the rod end.
+
+        F = m (g - a) - c v from the tip's own equation of motion (a: the acceleration of the last
+        step, which the discrete integrator stores in qacc; c: the tip dofs' damping).
+        """
         ta = self._tip_dadr
-        mass = self._tip_mass
-        acc = d.qacc[ta : ta + 2] if self.time > 0.0 else 0.0
-        vel = d.qvel[ta : ta + 2]
-        c = self.model.dof_damping[ta] - self._tip_base_damping
-        fx = mass * (0.0 - acc[0] if self.time > 0.0 else 0.0) - c * vel[0]
-        fy = mass * (-self.params.gravity - (acc[1] if self.time > 0.0 else 0.0)) - c * vel[1]
-        px, py = d.xpos[self._rod_last, 0], d.xpos[self._rod_last, 1]
-        return float(px * fy - py * fx)
+        vx, vy = self._qvel[ta], self._qvel[ta + 1]
+        if self.data.time > 0.0:
+            ax, ay = self._qacc[ta], self._qacc[ta + 1]
+        else:
+            ax = ay = 0.0
+        c = self._dof_damping[ta]
+        fx = self._tip_mass * (self._gravity[0] - ax) - c * vx
+        fy = self._tip_mass * (self._gravity[1] - ay) - c * vy
+        p = self._xpos[self._rod_last]
+        return float(p[0] * fy - p[1] * fx)
 
     def exit_moment(self):
         """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes)."""

@@ -15,7 +15,11 @@ vertex then approximates theta'(h/2) by a central difference, and the bending le
 
 which gives second-order convergence (a clamp at the end of the rigid root edge would lengthen the
 arm by h/2, an O(1/N) error). In sleeve modes the rod is longer, ``rod_length`` in total, and
-its inner part lies in a frictionless channel that ends at the exit.
+its inner part lies in a frictionless channel that ends at the exit: transverse springs on the
+vertices' slides normal to the sleeve axis, stiff inside and tapered to zero across the exit
+(ArmModel sets them each step). The configurational force of the exit is applied explicitly by
+ArmModel (see ArmModel._update_channel for why a discrete channel cannot produce it).
+The channel_upper / channel_lower box geoms only draw the sleeve; they never collide.
 """
 
 from __future__ import annotations
@@ -185,9 +189,9 @@ def build_spec(
         else:
             target.extend(copy.deepcopy(list(section)))
     carriage = scene.find(".//body[@name='carriage']")
-    # The channel is a tapered transverse potential on the vertices (below), not contacts: the
-    # box-section contacts of MuJoCo 4 couple into the light per-edge twist dofs and cannot hold
-    # the rod against the exit moment.
+    # The channel is made of transverse springs on the vertices (below), not of contacts: the
+    # box-section contacts of MuJoCo 4 couple into the light per-edge twist dofs (tiny effective
+    # mass, so very soft rows) and let the rod sink through the walls under the exit moment.
     collide = False
     if backend == "flex":
         carriage.append(_flex_rod_element(params, n_points, h, rod_mass_total, collide))
@@ -247,9 +251,9 @@ def build_spec(
         b.gravcomp = 0.0 if rod_weight else 1.0
         if backend == "flex" and slide != "locked":
             # Frictionless channel: a transverse spring on each vertex's y slide (normal to the
-            # sleeve axis), stiff inside the sleeve and tapered to zero across the exit. ArmModel
-            # sets its stiffness k(x) each step and applies the matching axial force -k'(x) y^2 / 2,
-            # so the channel is a conservative potential k(x) y^2 / 2 (see ArmModel._update_channel).
+            # sleeve axis), stiff inside the sleeve and tapered to zero across the exit; ArmModel
+            # sets its stiffness k(x) each step (see ArmModel._update_channel). Named slides let
+            # ArmModel find them.
             for j, axis_name in zip(list(b.joints), "xyz"):
                 j.name = f"{bname}_{axis_name}"
             channel.append(bname)

@@ -1,0 +1,49 @@
+"""The shipped agents (training/models/<env id>/) reproduce the metrics stored in their eval.json.
+
+``training/evaluate.py`` stores, next to the metrics of all N episodes, a ``check`` block: the
+metrics of the first 3 episodes (same seeds). Re-running those 3 episodes must give the same
+numbers: rel 1e-4 on distances and returns (the rollout is deterministic on one machine; the
+margin covers float reassociation in other BLAS builds), exactly the same success count.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from softarm_env.demo import MODELS_DIR, evaluate_agent, load_agent  # noqa: E402
+from softarm_env.envs import ENV_IDS  # noqa: E402
+
+BINDING = {
+    "SoftArmReach-v0": ("success_rate", "mean_final_error"),
+    "SoftArmCatapult-v0": ("mean_landing_distance",),
+    "SoftArmSleeve-v0": ("success_rate", "mean_final_error"),
+}
+SHIPPED = [e for e in ENV_IDS if (MODELS_DIR / e / "eval.json").is_file()]
+
+
+def test_reach_and_catapult_agents_are_shipped():
+    # The demo needs these two; Sleeve is shipped when its agent exists.
+    assert {"SoftArmReach-v0", "SoftArmCatapult-v0"} <= set(SHIPPED), SHIPPED
+
+
+@pytest.mark.parametrize("env_id", SHIPPED)
+def test_shipped_agent_reproduces_its_eval_json(env_id):
+    folder = MODELS_DIR / env_id
+    stored = json.loads((folder / "eval.json").read_text())
+    assert stored["env_id"] == env_id
+    for key in ("episodes", "baselines") + BINDING[env_id]:
+        assert key in stored, key
+    check = stored["check"]
+    agent = load_agent(folder)
+    got = evaluate_agent(agent, episodes=check["episodes"], seed=stored["seed"], with_baselines=False)
+    assert got["episodes"] == check["episodes"]
+    if "success_rate" in check:
+        assert got["success_rate"] == check["success_rate"]
+    for key in ("mean_return", "mean_final_error", "mean_landing_distance", "mean_length_error_vs_optimal"):
+        if key in check:
+            assert got[key] == pytest.approx(check[key], rel=1e-4, abs=1e-9), key

@@ -1,0 +1,54 @@
+"""Markdown results table of the shipped agents, read from training/models/<env id>/eval.json.
+
+    python training/results_table.py            # prints the table (pasted into training/RESULTS.md)
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+MODELS = Path(__file__).resolve().parent / "models"
+# (metric key, column title, format) per env; the targets of issue 6 next to them.
+COLUMNS = {
+    "SoftArmReach-v0": [("success_rate", "success rate", "{:.0%}"), ("mean_final_error", "final error [m]", "{:.4f}")],
+    "SoftArmCatapult-v0": [("mean_landing_distance", "landing distance / l", "{:.2f}")],
+    "SoftArmSleeve-v0": [("success_rate", "hold rate", "{:.0%}"), ("mean_final_error", "final abs(l/l0 - 1)", "{:.3f}")],
+}
+TARGETS = {
+    "SoftArmReach-v0": "success >= 90 %",
+    "SoftArmCatapult-v0": ">= elastica_scripted and > rigid_arm",
+    "SoftArmSleeve-v0": "hold >= 90 %",
+}
+
+
+def _cell(metrics, key, fmt):
+    v = metrics.get(key)
+    return "-" if v is None else fmt.format(v)
+
+
+def table(models=MODELS) -> str:
+    lines = ["| env | policy | metric | value | episodes | target |", "|---|---|---|---|---|---|"]
+    for env_id, cols in COLUMNS.items():
+        path = Path(models) / env_id / "eval.json"
+        if not path.is_file():
+            lines.append(f"| {env_id} | (no shipped agent) | - | - | - | {TARGETS[env_id]} |")
+            continue
+        ev = json.loads(path.read_text())
+        rows = [(f"{ev.get('algo', '?')} agent", ev)] + list(ev.get("baselines", {}).items())
+        for name, m in rows:
+            for key, title, fmt in cols:
+                if key in m:
+                    eps = m.get("episodes", ev["episodes"]) if name != "rigid_arm" else "analytic"
+                    lines.append(f"| {env_id} | {name} | {title} | {_cell(m, key, fmt)} | {eps} | {TARGETS[env_id]} |")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    print(table())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
