@@ -174,3 +174,17 @@ def test_feed_servo_moves_the_outer_length(rod_backend):
     # Hanging straight: the feed motor carries the weight, F = -P (outward axis points down).
     assert arm.feed_force() == pytest.approx(-prm.load, rel=1e-2)
     assert arm.tip_position() == pytest.approx([0.0, -target], abs=1e-3 * prm.length)
+
+
+def test_set_tip_mass_changes_the_load_in_place():
+    prm = ArmParams.from_load_ratio(1.0, damping=Damping(1e-2, 5e-3, 1.0))
+    arm = ArmModel(prm, n_elements=8)
+    arm.set_tip_mass(2.0 * prm.tip_mass)
+    assert arm.params.load_ratio == pytest.approx(2.0, rel=1e-12)
+    ref = ArmModel(ArmParams.from_load_ratio(2.0, damping=Damping(1e-2, 5e-3, 1.0)), n_elements=8)
+    for a in (arm, ref):
+        a.reset(alpha=math.pi / 2)
+        a.step(300)
+    assert arm.tip_position() == pytest.approx(ref.tip_position(), abs=2e-3 * prm.length)
+    with pytest.raises(ValueError, match="mass"):
+        arm.set_tip_mass(-1.0)

@@ -7,14 +7,19 @@ For each registered id (``softarm_env.envs.ENV_IDS``):
 * ``env_overhead_ratio``: a random-action trajectory is recorded first; then, for every recorded
   state, ``env.unwrapped.step(action)`` and the ``frame_skip`` bare ``mujoco.mj_step`` calls it
   makes (``mj_step(model, data, nstep=frame_skip)``) are both timed from that same state,
-  back to back, so that the load of a shared machine hits both alike. The figure is the median
-  of the per-state ratios env / raw (1.0 = no overhead).
+  back to back. Times are the thread's CPU time (``time.thread_time``), because on a shared
+  machine wall times are inflated at random by descheduling; the figure is total env time over
+  total raw time (1.0 = no overhead). The median of the per-state wall-time ratios is reported
+  beside it.
 * ``elastica_fraction``: the same steps, with every analytical call of the environment wrapped
   by a timer (functions of ``softarm_env.elastica`` bound in the env modules, ``branch_prediction``,
-  and interpolants the env holds): median elastica time per step over median step time.
+  interpolants and ``*Table`` lookup objects the env holds; nested calls counted once): total
+  elastica CPU time over total step CPU time of the same (instrumented) steps.
 * vector scaling: ``gym.make_vec(id, num_envs=k, vectorization_mode=mode)`` for (sync, 1),
   (sync, 2), (async, 1), (async, 2), throughput in env steps/s summed over the sub-envs;
-  ``async_scaling_2`` = async with 2 workers over one plain env (sync, 1).
+  ``async_scaling_2`` = async with 2 workers over one plain env (sync, 1) (geometric mean over
+  the ids). ``machine_parallelism_2`` puts it in context: what 2 busy processes get over 1 at
+  that moment on this machine (2 when idle; other users' processes lower it).
 """
 
 from __future__ import annotations
@@ -29,7 +34,33 @@ import numpy as np
 
 from .timing import load_average
 
-__all__ = ["env_ids", "random_actions", "env_throughput", "step_overhead", "elastica_timer", "vector_scaling", "measure_envs"]
+__all__ = ["machine_parallelism", "env_ids", "random_actions", "env_throughput", "step_overhead", "elastica_timer", "vector_scaling", "measure_envs"]
+
+
+def _spin(seconds):
+    """Busy loop for ``seconds`` of wall time; returns the iterations done (CPU the process got)."""
+    end = time.perf_counter() + seconds
+    n = 0
+    while time.perf_counter() < end:
+        for _ in range(1000):
+            n += 1
+    return n
+
+
+def machine_parallelism(seconds=1.0):
+    """Work done by 2 concurrent busy processes over 1, now: the scaling the machine can offer.
+
+    On an idle 2-core machine this is ~2; when other processes keep the cores busy it falls
+    towards 1 (or below), and no vector env can scale better than it does.
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        pool.map(_spin, [0.05, 0.05])  # start-up out of the measurement
+        one = pool.apply(_spin, (seconds,))
+        two = sum(pool.map(_spin, [seconds, seconds]))
+    return two / one
 
 
 def env_ids():
@@ -84,11 +115,11 @@ class _ElasticaTimer:
             if self._depth:
                 return fn(*args, **kwargs)
             self._depth += 1
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             try:
                 return fn(*args, **kwargs)
             finally:
-                self.total += time.perf_counter() - t0
+                self.total += time.thread_time() - t0
                 self.calls += 1
                 self._depth -= 1
 
@@ -119,15 +150,29 @@ def elastica_timer(env):
             if _is_analytical(obj) or name == "branch_prediction":
                 patched.append((mod, name, obj, True))
                 setattr(mod, name, timer.wrap(obj))
+    tables = []  # (object, method name): elastica lookup tables the env holds (class name *Table)
     for name, obj in list(vars(env).items()):
-        if _is_analytical(obj) and not inspect.isclass(obj):
+        if inspect.isclass(obj):
+            continue
+        if _is_analytical(obj):
             patched.append((env, name, obj, False))
             setattr(env, name, timer.wrap(obj))
+        elif type(obj).__name__.endswith("Table") or type(obj).__module__.startswith("softarm_env.elastica"):
+            for meth in dir(type(obj)):
+                if meth.startswith("_") or not callable(getattr(obj, meth, None)):
+                    continue
+                try:
+                    object.__setattr__(obj, meth, timer.wrap(getattr(obj, meth)))
+                    tables.append((obj, meth))
+                except (AttributeError, TypeError):
+                    pass  # slots or frozen: not instrumentable, counted as env time
     try:
         yield timer
     finally:
         for owner, name, obj, _ in reversed(patched):
             setattr(owner, name, obj)
+        for obj, meth in tables:
+            object.__delattr__(obj, meth)
 
 
 def step_overhead(env_id, n_steps=200, seed=0):
@@ -146,34 +191,41 @@ def step_overhead(env_id, n_steps=200, seed=0):
         if term or trunc:
             env.reset()
     m, d, fs = env.model, env.data, env.frame_skip
-    perf = time.perf_counter
+    # CPU time of this thread, not wall time: on a shared machine the process is descheduled at
+    # random, which inflates wall times by up to 3x at random; CPU time counts only the work.
+    cpu, wall = time.thread_time, time.perf_counter
     t_env, t_raw = np.empty(n_steps), np.empty(n_steps)
+    w_env, w_raw = np.empty(n_steps), np.empty(n_steps)
     for i, (s, a) in enumerate(zip(states, actions)):
         env.arm.restore_state(s)
-        t0 = perf()
+        w0, t0 = wall(), cpu()
         env.step(a)
-        t_env[i] = perf() - t0
+        t_env[i], w_env[i] = cpu() - t0, wall() - w0
         env.arm.restore_state(s)
-        t0 = perf()
+        w0, t0 = wall(), cpu()
         mujoco.mj_step(m, d, nstep=fs)
-        t_raw[i] = perf() - t0
+        t_raw[i], w_raw[i] = cpu() - t0, wall() - w0
     t_el = np.empty(n_steps)
+    t_env_timed = np.empty(n_steps)
     with elastica_timer(env) as timer:
         for i, (s, a) in enumerate(zip(states, actions)):
             env.arm.restore_state(s)
             before = timer.total
+            t0 = cpu()
             env.step(a)
+            t_env_timed[i] = cpu() - t0
             t_el[i] = timer.total - before
         calls = timer.calls
     env.close()
-    env_med = float(np.median(t_env))
     return dict(
-        overhead_ratio=float(np.median(t_env / t_raw)),
-        env_step_ms=1e3 * env_med,
-        raw_step_ms=1e3 * float(np.median(t_raw)),
-        elastica_us=1e6 * float(np.median(t_el)),
+        overhead_ratio=float(np.sum(t_env) / np.sum(t_raw)),
+        overhead_ratio_wall_median=float(np.median(w_env / w_raw)),
+        env_step_ms=1e3 * float(np.mean(t_env)),
+        raw_step_ms=1e3 * float(np.mean(t_raw)),
+        env_step_ms_wall=1e3 * float(np.median(w_env)),
+        elastica_us=1e6 * float(np.mean(t_el)),
         elastica_calls_per_step=calls / n_steps,
-        elastica_fraction=float(np.median(t_el)) / env_med,
+        elastica_fraction=float(np.sum(t_el) / np.sum(t_env_timed)),
         frame_skip=int(fs),
         physics_dt=float(m.opt.timestep),
     )
@@ -224,6 +276,9 @@ def measure_envs(quick=False, progress=print):
             progress("  " + env_id + " vector: " + ", ".join(f"{k} {v['steps_per_s']:.0f}/s" for k, v in vector[env_id].items()))
     ratios = [v["async_2"]["steps_per_s"] / v["sync_1"]["steps_per_s"] for v in vector.values()]
     scaling = float(math.exp(np.mean(np.log(ratios))))
+    parallelism = machine_parallelism(0.5 if quick else 2.0)
+    if progress:
+        progress(f"  machine parallelism now (2 busy processes over 1): {parallelism:.2f}x")
     return dict(
         env_steps_per_s=steps_per_s,
         env_overhead_ratio=overhead,
@@ -232,4 +287,5 @@ def measure_envs(quick=False, progress=print):
         vector=vector,
         async_scaling_2=scaling,
         async_scaling_2_per_env={k: r for k, r in zip(vector, ratios)},
+        machine_parallelism_2=parallelism,
     )

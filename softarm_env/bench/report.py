@@ -69,6 +69,8 @@ def format_table(result):
         lines.append(f"  {env_id} vectorised: " + ", ".join(f"{k} {d['steps_per_s']:.0f}/s" for k, d in v.items()))
     if "async_scaling_2" in result:
         lines.append(f"  async scaling, 2 workers over 1 env: {result['async_scaling_2']:.2f}x")
+    if "machine_parallelism_2" in result:
+        lines.append(f"  machine parallelism at the time (2 busy processes over 1): {result['machine_parallelism_2']:.2f}x")
     for note in result.get("env_notes", []):
         lines.append(f"  note: {note}")
     b = result.get("batch")

@@ -18,7 +18,9 @@ __all__ = ["step_overhead"]
 
 
 def step_overhead(env_id, n=200, seed=0, **env_kwargs):
-    """Dict: env_steps_per_s, raw_step_ms, env_step_ms, overhead_ratio, elastica_us, elastica_fraction."""
+    """Dict: env_steps_per_s, raw_step_ms, env_step_ms, overhead_ratio (of medians),
+    overhead_ratio_paired (median of per-state ratios), overhead_ratio_min (of minima), elastica_us,
+    elastica_fraction."""
     import gymnasium as gym
 
     from .base import branch_prediction, branch_table
@@ -71,7 +73,9 @@ def step_overhead(env_id, n=200, seed=0, **env_kwargs):
         "overhead_ratio": env_ms / raw_ms,
         "elastica_us": el_us,
         "elastica_fraction": el_us * 1e-3 / env_ms,
-        # Minima are the least sensitive to other processes on a shared machine.
+        # Per-state ratios (each pair timed back to back) and minima are the least sensitive to
+        # other processes on a shared machine.
+        "overhead_ratio_paired": float(np.median(np.asarray(t_env) / np.asarray(t_raw))),
         "overhead_ratio_min": float(np.min(t_env)) / float(np.min(t_raw)),
         "env_step_ms_min": float(np.min(t_env)) * 1e3,
         "raw_step_ms_min": float(np.min(t_raw)) * 1e3,
@@ -88,6 +92,6 @@ if __name__ == "__main__":  # python -m softarm_env.envs.overhead
         r = step_overhead(env_id)
         print(
             f"{env_id}: {r['env_steps_per_s']:.0f} env steps/s, env {r['env_step_ms']:.3f} ms, raw {r['raw_step_ms']:.3f} ms, "
-            f"overhead ratio {r['overhead_ratio']:.3f} (of minima: {r['overhead_ratio_min']:.3f}, env {r['env_step_ms_min']:.3f} ms, "
+            f"overhead ratio {r['overhead_ratio']:.3f} (paired {r['overhead_ratio_paired']:.3f}; of minima: {r['overhead_ratio_min']:.3f}, env {r['env_step_ms_min']:.3f} ms, "
             f"raw {r['raw_step_ms_min']:.3f} ms), elastica {r['elastica_us']:.0f} us ({100 * r['elastica_fraction']:.1f} %)"
         )

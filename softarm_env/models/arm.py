@@ -36,6 +36,7 @@ API (all SI units, world frame):
 ``set_feed_target(v)``                     outer length [m] or rate [m/s] (slide="feed")
 ``release_tip()`` / ``tip_attached()``     deactivate the tip weld (throws)
 ``set_tip_damping_ratio(zeta)``            tip damper c = 2 zeta sqrt(3 m B / l^3), eq. (12.3)
+``set_tip_mass(mass)``                     change the tip mass in place (no recompilation)
 ``tip_position()`` / ``tip_velocity()``    (2,) arrays
 ``rod_end_position()``, ``rod_shape()``    rod end (2,), rod vertices (n, 2)
 ``clamp_angle()`` / ``clamp_velocity()``   alpha [rad], [rad/s]
@@ -273,6 +274,26 @@ class ArmModel:
             raise ValueError(f"zeta must be a finite number >= 0, got {zeta!r}")
         self._tip_ratio = float(zeta)
         self.params = self.params.replace(damping=dataclasses.replace(self.params.damping, tip_ratio=float(zeta)))
+        self._update_tip_damper(self.outer_length())
+
+    def set_tip_mass(self, mass):
+        """Change the tip mass [kg] (> 0) in place, without recompiling (domain randomisation).
+
+        Scales the tip body's mass and inertia, and updates everything derived from the mass: the
+        params (load, load ratio, p), the mass-proportional tip damping A m, the tip damper c of
+        eq. (12.3) and the mass used for the configurational force. The servo gains keep the values
+        chosen at build time.
+        """
+        if not (isinstance(mass, (int, float)) and math.isfinite(mass) and mass > 0):
+            raise ValueError(f"mass must be a finite number > 0 [kg], got {mass!r}")
+        m = self.model
+        old = float(m.body_mass[self._tip_body])
+        m.body_mass[self._tip_body] = float(mass)
+        m.body_inertia[self._tip_body] *= float(mass) / old
+        mujoco.mj_setConst(m, self.data)
+        self.params = self.params.replace(tip_mass=float(mass))
+        self._tip_mass = float(mass)
+        self._tip_base_damping = self.layout["rayleigh_mass"] * float(mass)
         self._update_tip_damper(self.outer_length())
 
     def save_state(self):
