@@ -263,7 +263,7 @@ def measure_envs(quick=False, progress=print):
         ov = step_overhead(env_id, n_steps=n)
         overhead[env_id] = ov["overhead_ratio"]
         fraction[env_id] = ov["elastica_fraction"]
-        details[env_id] = dict(ov, env_steps_per_s=steps_per_s[env_id])
+        details[env_id] = dict(ov, env_steps_per_s=steps_per_s[env_id], env_steps_per_cpu_s=1e3 / ov["env_step_ms"])
         if progress:
             progress(
                 f"  {env_id}: {steps_per_s[env_id]:.0f} steps/s, overhead x{ov['overhead_ratio']:.3f}, "

@@ -10,7 +10,8 @@ analysis' assumptions: rod weight off, light rod) is
   is the largest over the load ratios;
 * timed with bare ``mujoco.mj_step(model, data, nstep)`` calls (no Python in the loop) from the
   straight rod at ``alpha`` falling under its load, i.e. in the dynamic regime an environment
-  sees: ``steps_per_s`` = physics steps per wall-clock second, best of 3.
+  sees: ``steps_per_s`` = physics steps per second of CPU time of one core (thread CPU time, so
+  that other processes on a shared machine do not enter), best of 3.
 
 The installed MuJoCo decides the backend (``flex`` on MuJoCo 4, ``cable`` on 3.x). The ``cable``
 curve is measured by running this module in the MuJoCo 3 venv (``.venv-mj3``) as a subprocess:
@@ -31,7 +32,6 @@ import time
 
 import numpy as np
 
-from .timing import best_of
 
 __all__ = ["FULL_ELEMENTS", "QUICK_ELEMENTS", "LOAD_RATIOS", "accuracy_speed_curve", "raw_steps_per_s", "other_venv_curve"]
 
@@ -44,10 +44,11 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
 def raw_steps_per_s(arm, nstep=400, warmup=100, repeat=3):
-    """Physics steps per second of bare ``mj_step`` calls on ``arm`` (an ArmModel), best of ``repeat``.
+    """Physics steps per CPU second of bare ``mj_step`` calls on ``arm`` (an ArmModel), best of ``repeat``.
 
     Each repeat starts from the same state (saved after ``warmup`` steps), so all repeats time the
-    same trajectory.
+    same trajectory. CPU time of the thread (``time.thread_time``): on a shared machine wall time
+    is inflated at random by descheduling; CPU time is the cost on one core.
     """
     import mujoco
 
@@ -55,14 +56,11 @@ def raw_steps_per_s(arm, nstep=400, warmup=100, repeat=3):
     mujoco.mj_step(m, d, nstep=warmup)
     state = arm.save_state()
 
-    def run():
-        mujoco.mj_step(m, d, nstep=nstep)
-
     def restore_and_run():
         arm.restore_state(state)
-        t0 = time.perf_counter()
-        run()
-        return time.perf_counter() - t0
+        t0 = time.thread_time()
+        mujoco.mj_step(m, d, nstep=nstep)
+        return time.thread_time() - t0
 
     best = min(restore_and_run() for _ in range(max(1, repeat)))
     return nstep / best

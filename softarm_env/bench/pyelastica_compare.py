@@ -34,8 +34,10 @@ time step 2 ms and damping) with the same strip mass, released straight at alpha
 tip mass hanging from it, stepped to equilibrium by ``ArmModel.step``. Also reported: the smallest
 element count of ours meeting 1 %.
 
-Metric: wall time per simulated second, ``pyelastica_speedup[case]`` = PyElastica's / ours
-(default model), each at its own stable settings meeting 1 %.
+Metric: time per simulated second, ``pyelastica_speedup[case]`` = PyElastica's / ours (default
+model), each at its own stable settings meeting 1 %. Times are CPU seconds of the stepping thread
+(``time.thread_time``; both simulators are single-threaded here), so that the load of a shared
+machine does not enter the ratio; on an idle machine they equal wall time.
 """
 
 from __future__ import annotations
@@ -213,9 +215,9 @@ def settle_pyelastica(load_ratio, n_elements, dt, periods=10.0, chunk_periods=0.
     wall = 0.0
     steps = 0
     for _ in range(n_chunks):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         rod.step(chunk)
-        wall += time.perf_counter() - t0
+        wall += time.thread_time() - t0
         steps += chunk
         if not rod.bounded():
             raise RuntimeError(f"PyElastica diverged at dt = {dt:.3g} s, {n_elements} elements")
@@ -258,9 +260,9 @@ def settle_mujoco(load_ratio, n_elements=None, periods=12.0, chunk_periods=0.25,
     tips = []
     wall = 0.0
     for _ in range(n_chunks):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         arm.step(chunk)
-        wall += time.perf_counter() - t0
+        wall += time.thread_time() - t0
         tips.append(arm.tip_position() / p.length)
     arm.check()
     tips = np.array(tips)

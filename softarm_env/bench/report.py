@@ -47,7 +47,7 @@ def format_table(result):
     lines.append(f"load average {_fmt(meta.get('load_average_start'))} -> {_fmt(meta.get('load_average_end'))} on {meta.get('cpus')} cores")
     lines.append("")
     lines.append("Physics: raw mj_step rate and static tip error (alpha = pi/2, P/Pcr = 0.5 and 3, max)")
-    lines.append(f"  {'backend':8s} {'N':>4s} {'steps/s':>10s} {'x realtime':>11s} {'tip err / l':>12s}")
+    lines.append(f"  {'backend':8s} {'N':>4s} {'steps/CPUs':>10s} {'x realtime':>11s} {'tip err / l':>12s}")
     for row in result.get("physics", []):
         if "error" in row:
             lines.append(f"  {row['backend']:8s} {row['n_elements']:4d} failed: {row['error']}")
@@ -59,6 +59,7 @@ def format_table(result):
         lines.append(f"  note: {note}")
     lines.append("")
     lines.append("Environments")
+    lines.append("  (steps/s: wall clock, gym.make env, resets included; ms: CPU time per env step, env.step vs its raw mj_step calls)")
     lines.append(f"  {'id':20s} {'steps/s':>9s} {'env ms':>8s} {'raw ms':>8s} {'overhead':>9s} {'elastica':>9s}")
     for env_id, d in result.get("env_details", {}).items():
         lines.append(
@@ -85,7 +86,7 @@ def format_table(result):
     pe = result.get("pyelastica", {})
     if pe:
         lines.append("")
-        lines.append("PyElastica side by side (short PC preset, alpha = pi/2; wall s per simulated s at <= 1 % of l)")
+        lines.append("PyElastica side by side (short PC preset, alpha = pi/2; CPU s per simulated s at <= 1 % of l)")
         lines.append(f"  {'case':10s} {'ours N':>6s} {'ours s/s':>9s} {'err':>8s} {'PyE N':>6s} {'PyE dt':>9s} {'PyE s/s':>9s} {'err':>8s} {'speedup':>8s}")
         for case, d in pe.items():
             o, q = d["ours_default"], d["pyelastica"]
@@ -143,7 +144,7 @@ def plot_accuracy_speed(result, path):
             first = False
     ax.axhline(0.01, color="grey", ls="--", lw=0.8)
     ax.text(ax.get_xlim()[0] if ax.get_xlim()[0] > 0 else 1e-2, 0.0105, "1 % of l", fontsize=7, color="grey")
-    ax.set_xlabel("simulated seconds per wall-clock second (one core)")
+    ax.set_xlabel("simulated seconds per CPU second (one core)")
     ax.set_ylabel("static tip error / l (max over P/Pcr = 0.5, 3; alpha = pi/2)")
     ax.set_title("Accuracy against speed of the clamped soft arm")
     ax.grid(True, which="both", lw=0.3)

@@ -1,25 +1,10 @@
-"""Small timing helpers shared by the benchmark parts (wall-clock, best of repeats, machine load)."""
+"""Machine facts recorded with every benchmark run (load average, usable cores)."""
 
 from __future__ import annotations
 
 import os
-import time
 
-__all__ = ["best_of", "load_average", "cpu_count"]
-
-
-def best_of(fn, repeat=3):
-    """Smallest wall time [s] of ``repeat`` calls of ``fn()``.
-
-    The minimum, not the mean, because the machine is shared: other processes only ever add time,
-    so the minimum is the best estimate of the cost itself.
-    """
-    best = float("inf")
-    for _ in range(max(1, int(repeat))):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+__all__ = ["load_average", "cpu_count"]
 
 
 def load_average():
