@@ -206,13 +206,19 @@ def record_agent(agent: Agent, path, seed=1_000_000, width=512, height=384):
 
     The default frame size is a multiple of 16 (the H.264 macroblock), so ffmpeg does not resize.
     """
-    from .video import record_episode
+    from .video import draw_marker, plane_to_pixel, record_episode
 
     env = agent.make_env(render_mode="rgb_array", width=width, height=height, camera_name="side")
+
+    def mark_target(frame, info):  # the model has no target geom: draw the reach target
+        if info is not None and "target" in info:
+            draw_marker(frame, *plane_to_pixel(env, info["target"]))
+        return frame
+
     try:
         env.reset(seed=int(seed))
         frame_for_video(env)
-        return record_episode(env, agent, path, seed=seed)
+        return record_episode(env, agent, path, seed=seed, annotate=mark_target)
     finally:
         env.close()
 

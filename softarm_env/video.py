@@ -15,7 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_mp4", "count_frames", "record_episode", "fit_camera", "fast_software_rendering"]
+__all__ = [
+    "write_mp4",
+    "count_frames",
+    "record_episode",
+    "fit_camera",
+    "plane_to_pixel",
+    "draw_marker",
+    "fast_software_rendering",
+]
 
 
 def fit_camera(env, xlim, ylim, camera="side"):
@@ -39,6 +47,30 @@ def fit_camera(env, xlim, ylim, camera="side"):
     tan_half = np.tan(np.radians(m.cam_fovy[cam]) / 2.0)
     dist = max(0.5 * (y1 - y0), 0.5 * (x1 - x0) / aspect) / tan_half
     m.cam_pos[cam] = [0.5 * (x0 + x1), 0.5 * (y0 + y1), dist]
+
+
+def plane_to_pixel(env, xy, camera="side"):
+    """Pixel (column, row) of the point ``xy`` [m] of the motion plane z = 0 in the fixed ``camera``."""
+    import mujoco
+
+    u = env.unwrapped
+    m = u.model
+    cam = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+    cx, cy, dist = m.cam_pos[cam]
+    scale = 0.5 * u.height / (dist * np.tan(np.radians(m.cam_fovy[cam]) / 2.0))  # px per m
+    return 0.5 * u.width + (xy[0] - cx) * scale, 0.5 * u.height - (xy[1] - cy) * scale
+
+
+def draw_marker(frame, col, row, color=(20, 170, 60), size=7, width=2):
+    """Draw a cross centred at pixel (col, row) into ``frame`` (in place); returns the frame."""
+    h, w = frame.shape[:2]
+    c, r = int(round(col)), int(round(row))
+    for d in range(-size, size + 1):
+        for t in range(-(width // 2), width - width // 2):
+            for rr, cc in ((r + t, c + d), (r + d, c + t)):
+                if 0 <= rr < h and 0 <= cc < w:
+                    frame[rr, cc] = color
+    return frame
 
 
 def fast_software_rendering(env):
@@ -108,28 +140,32 @@ def count_frames(path) -> int:
         reader.close()
 
 
-def record_episode(env, policy, path, seed=0, fps=None, max_steps=None):
+def record_episode(env, policy, path, seed=0, fps=None, max_steps=None, annotate=None):
     """Run one episode of ``policy(obs) -> action`` in ``env`` (render_mode="rgb_array") and write an mp4.
 
     One frame for the reset state and one per step. ``fps`` defaults to the env's real time
-    (``metadata["render_fps"]``). Returns ``(n_frames, last_info, total_reward)``.
+    (``metadata["render_fps"]``). ``annotate(frame, info) -> frame`` may draw on each frame (info
+    of the state shown). Returns ``(n_frames, last_info, total_reward)``.
     """
     if getattr(env, "render_mode", None) != "rgb_array":
         raise ValueError(f"env must be made with render_mode='rgb_array', got {getattr(env, 'render_mode', None)!r}")
     fps = float(fps if fps is not None else env.metadata.get("render_fps", 30))
     state = {"info": None, "total": 0.0, "frames": 0}
 
+    def draw(frame):
+        return frame if annotate is None else annotate(np.ascontiguousarray(frame), state["info"])
+
     def frames():  # streamed to the writer: a long episode never sits in memory
         obs, state["info"] = env.reset(seed=int(seed))
         if hasattr(policy, "reset"):
             policy.reset()
-        yield env.render()
+        yield draw(env.render())
         state["frames"] = 1
         done = False
         while not done and (max_steps is None or state["frames"] <= max_steps):
             obs, reward, terminated, truncated, state["info"] = env.step(policy(obs))
             state["total"] += float(reward)
-            yield env.render()
+            yield draw(env.render())
             state["frames"] += 1
             done = terminated or truncated
 

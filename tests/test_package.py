@@ -22,9 +22,21 @@ def test_elastica_is_pure_numpy_scipy():
 
 
 def test_package_import_is_cheap():
-    """`import softarm_env` registers env ids (gymnasium) but must not load the simulator or plotting."""
     loaded = _modules_after_import("softarm_env")
-    assert not {"mujoco", "matplotlib", "torch"} & loaded
+    assert not {"mujoco", "gymnasium", "matplotlib", "torch"} & loaded
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import softarm_env, gymnasium as gym; gym.spec('SoftArmCatapult-v0')",
+        "import gymnasium as gym, softarm_env; gym.spec('SoftArmReach-v0')",
+        "import gymnasium as gym; gym.make('softarm_env:SoftArmCatapult-v0').close()",
+    ],
+)
+def test_ids_registered_whatever_the_import_order(code):
+    """Registration is deferred until Gymnasium's registry loads, in either import order."""
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True)
 
 
 def test_wheel_ships_package_and_assets(tmp_path):

@@ -200,7 +200,7 @@ def settle_pyelastica(load_ratio, n_elements, dt, periods=10.0, chunk_periods=0.
 
     Critical damping of the first mode (nu = 2 omega_1); runs ``periods`` / omega_1 of simulated
     time in chunks and stops early once the tip moved < 1e-5 l over a chunk. tip_error is
-    |tip - tip_elastica| / l; wall_per_sim_s is wall-clock seconds per simulated second.
+    |tip - tip_elastica| / l; cpu_per_sim_s is CPU seconds (thread time) per simulated second.
     """
     from ..elastica import stable_equilibrium
     from ..models import ArmParams
@@ -212,12 +212,12 @@ def settle_pyelastica(load_ratio, n_elements, dt, periods=10.0, chunk_periods=0.
     chunk = max(1, int(round(chunk_periods / w1 / dt)))
     n_chunks = max(1, int(math.ceil(periods / chunk_periods)))
     prev = rod.tip().copy()
-    wall = 0.0
+    cpu = 0.0
     steps = 0
     for _ in range(n_chunks):
         t0 = time.thread_time()
         rod.step(chunk)
-        wall += time.thread_time() - t0
+        cpu += time.thread_time() - t0
         steps += chunk
         if not rod.bounded():
             raise RuntimeError(f"PyElastica diverged at dt = {dt:.3g} s, {n_elements} elements")
@@ -232,9 +232,9 @@ def settle_pyelastica(load_ratio, n_elements, dt, periods=10.0, chunk_periods=0.
         dt=float(dt),
         tip_error=float(np.linalg.norm(rod.tip() - ref)),
         sim_time=float(sim_time),
-        wall=float(wall),
-        wall_per_sim_s=float(wall / sim_time),
-        us_per_step=float(1e6 * wall / steps),
+        cpu=float(cpu),
+        cpu_per_sim_s=float(cpu / sim_time),
+        us_per_step=float(1e6 * cpu / steps),
     )
 
 
@@ -258,11 +258,11 @@ def settle_mujoco(load_ratio, n_elements=None, periods=12.0, chunk_periods=0.25,
     chunk = max(1, int(round(chunk_periods * p.time_scale / arm.timestep)))
     n_chunks = int(math.ceil(periods / chunk_periods))
     tips = []
-    wall = 0.0
+    cpu = 0.0
     for _ in range(n_chunks):
         t0 = time.thread_time()
         arm.step(chunk)
-        wall += time.thread_time() - t0
+        cpu += time.thread_time() - t0
         tips.append(arm.tip_position() / p.length)
     arm.check()
     tips = np.array(tips)
@@ -277,9 +277,9 @@ def settle_mujoco(load_ratio, n_elements=None, periods=12.0, chunk_periods=0.25,
         dt=float(arm.timestep),
         tip_error=float(np.linalg.norm(tips[-1] - ref)),
         sim_time=float(sim_time),
-        wall=float(wall),
-        wall_per_sim_s=float(wall / sim_time),
-        us_per_step=float(1e6 * wall / steps),
+        cpu=float(cpu),
+        cpu_per_sim_s=float(cpu / sim_time),
+        us_per_step=float(1e6 * cpu / steps),
         t_equilibrium=float(t_eq),
     )
 
@@ -316,7 +316,7 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
                 raise RuntimeError(f"PyElastica unstable at every time step tried ({case}, N = {n})")
             pe_rows.append(row)
             if progress:
-                progress(f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  {row['wall_per_sim_s']:.3g} s/sim s")
+                progress(f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  {row['cpu_per_sim_s']:.3g} s/sim s")
             if row["tip_error"] <= TOLERANCE:
                 chosen = row
                 break
@@ -331,9 +331,9 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
                     ours_min = row
                     break
         results[case] = dict(load_ratio=r, ours_default=ours, ours_min_elements=ours_min, pyelastica=chosen, pyelastica_ladder=pe_rows)
-        speedups[case] = chosen["wall_per_sim_s"] / ours["wall_per_sim_s"]
+        speedups[case] = chosen["cpu_per_sim_s"] / ours["cpu_per_sim_s"]
         if progress:
-            progress(f"  {case}: ours {ours['wall_per_sim_s']:.3g} s/sim s (N={ours['n_elements']}, err {ours['tip_error']:.4f} l), speedup {speedups[case]:.1f}x")
+            progress(f"  {case}: ours {ours['cpu_per_sim_s']:.3g} s/sim s (N={ours['n_elements']}, err {ours['tip_error']:.4f} l), speedup {speedups[case]:.1f}x")
     if quick:
         notes.append("quick mode: PyElastica at 10 elements, estimated time step, short runs (a smoke test)")
     return results, speedups, notes

@@ -91,14 +91,14 @@ def format_table(result):
         for case, d in pe.items():
             o, q = d["ours_default"], d["pyelastica"]
             lines.append(
-                f"  {case:10s} {o['n_elements']:6d} {o['wall_per_sim_s']:9.3g} {o['tip_error']:8.1e} {q['n_elements']:6d} "
-                f"{q['dt']:9.2e} {q['wall_per_sim_s']:9.3g} {q['tip_error']:8.1e} {result['pyelastica_speedup'][case]:7.1f}x"
+                f"  {case:10s} {o['n_elements']:6d} {o['cpu_per_sim_s']:9.3g} {o['tip_error']:8.1e} {q['n_elements']:6d} "
+                f"{q['dt']:9.2e} {q['cpu_per_sim_s']:9.3g} {q['tip_error']:8.1e} {result['pyelastica_speedup'][case]:7.1f}x"
             )
             m = d.get("ours_min_elements")
             if m:
                 lines.append(
-                    f"  {'':10s} ours at the fewest elements meeting 1 %: N = {m['n_elements']}, {m['wall_per_sim_s']:.3g} s/s "
-                    f"({q['wall_per_sim_s'] / m['wall_per_sim_s']:.0f}x)"
+                    f"  {'':10s} ours at the fewest elements meeting 1 %: N = {m['n_elements']}, {m['cpu_per_sim_s']:.3g} s/s "
+                    f"({q['cpu_per_sim_s'] / m['cpu_per_sim_s']:.0f}x)"
                 )
     for note in result.get("pyelastica_notes", []):
         lines.append(f"  note: {note}")
@@ -139,8 +139,8 @@ def plot_accuracy_speed(result, path):
     first = True
     for case, d in pe.items():
         for r in d.get("pyelastica_ladder", []):
-            ax.loglog(1.0 / r["wall_per_sim_s"], r["tip_error"], "kx", label="PyElastica (largest stable dt)" if first else None)
-            ax.annotate(f"N={r['n_elements']} {case}", (1.0 / r["wall_per_sim_s"], r["tip_error"]), textcoords="offset points", xytext=(4, -9), fontsize=7)
+            ax.loglog(1.0 / r["cpu_per_sim_s"], r["tip_error"], "kx", label="PyElastica (largest stable dt)" if first else None)
+            ax.annotate(f"N={r['n_elements']} {case}", (1.0 / r["cpu_per_sim_s"], r["tip_error"]), textcoords="offset points", xytext=(4, -9), fontsize=7)
             first = False
     ax.axhline(0.01, color="grey", ls="--", lw=0.8)
     ax.text(ax.get_xlim()[0] if ax.get_xlim()[0] > 0 else 1e-2, 0.0105, "1 % of l", fontsize=7, color="grey")

@@ -55,7 +55,15 @@ API (all SI units, world frame):
 ``arm.model`` / ``arm.data`` are the raw ``MjModel`` / ``MjData``; every id and address used by
 the queries is looked up by name once, in the constructor. In slide="locked" ``step`` is a bare
 loop over ``mujoco.mj_step``; in sleeve modes it also updates the channel springs, the
-configurational force and the tip damper (a few vectorised numpy operations per step).
+configurational force and the tip damper (a few vectorised numpy operations, ~5 us per step,
+against ~250 us for mj_step in the Reach set-up).
+
+Sleeve exit (slide="feed" / "free"): the channel acts on the vertices' material coordinate xi
+from the exit, with the compliant exit profile of :func:`exit_profile`, so the bending length is
+l (to the resolution of the rod) at every slide position. The configurational force is applied in
+both sleeve modes; in slide="feed" it only changes the effort of the feed servo (the motor holds
+the length) and it is stable there (tests/test_models_feed.py: 2 rad/s through the snap-back at
+P/Pcr = 6.3). Set ``configurational_force_on = False`` to leave it out.
 """
 
 from __future__ import annotations
@@ -69,7 +77,39 @@ import numpy as np
 from .builder import build_spec
 from .params import ArmParams
 
-__all__ = ["ArmModel", "SimulationDiverged"]
+__all__ = ["ArmModel", "SimulationDiverged", "exit_profile"]
+
+_BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+_BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+def exit_profile(bending_stiffness, h, k_in, n=401):
+    r"""Channel stiffness table k(xi) [N/m] of the sleeve exit, xi = material coordinate from the exit [m].
+
+    A discrete elastic rod whose vertices up to j-1 are pinned on the axis is clamped at the
+    midpoint of its last pinned edge: the turning angle at vertex j-1 (stiffness B/h, the
+    compliance h/B of its cell [xi_{j-1} - h/2, xi_{j-1} + h/2]) is the first bending dof, the
+    same rule that gives the locked clamp l = (N + 1/2) h in the builder. As the rod slides,
+    that cell moves across the exit, so a channel that pins every vertex below a cut makes the
+    bending length jump by h (an O(h) error of up to h/2; the former taper
+    k_in (1 - sin(pi xi / 2h)) / 2 over [-h, h] held vertices up to ~0.9 h outside the exit and
+    shortened the bending length by up to ~h). Here the exit vertex j, at xi_j in (h/2, 3h/2),
+    is held by a transverse spring
+
+        k = B (h - c) / (h^3 c)   [N/m],   c = xi_j - h/2 in (0, h),
+
+    so that the first edge (j-1, j) turns about vertex j-1 with the rotational stiffness
+    B/h + k h^2 = B/c: the compliance c/B of the free rod between the exit and the end of that
+    cell, xi_j - h/2. The bending length is then l at every slide position, to O(h^2): k = k_in
+    (capped) for xi <= h/2, where vertex j is fully pinned and clamps the rod at the exit exactly,
+    and k falls continuously to 0 at xi = 3h/2, where vertex j-1 takes over as the exit vertex.
+
+    Returns (xi, k) arrays for ``np.interp`` (k = k_in below the table, 0 above).
+    """
+    xi = np.linspace(-1.0, 1.5, n) * h
+    c = np.clip(xi - 0.5 * h, 1e-12 * h, h)
+    k = np.minimum(bending_stiffness * (h - c) / (h**3 * c), k_in)
+    return xi, k
 
 
 class SimulationDiverged(RuntimeError):
@@ -122,32 +162,28 @@ class ArmModel:
         )
         self._rod_last = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.layout["last_body"])
 
-        # Sleeve channel (see builder): vertex i sits at sleeve x = l - offset_i + q_x,i, and its
-        # transverse slide q_y,i feels the potential k(x) q_y^2 / 2 of a tapered channel.
+        # Sleeve channel (see builder and _update_channel): vertex i has the material coordinate
+        # xi_i = l - offset_i along the rod, measured from the exit (xi < 0: inside the sleeve), and
+        # its transverse slide q_y,i feels the potential k(xi) q_y^2 / 2 of the exit profile.
         chan = self.layout["channel_bodies"]
 
         def qadr(name):
             return m.jnt_qposadr[jid(name)]
 
-        def dadr(name):
-            return m.jnt_dofadr[jid(name)]
-
         self._has_channel = len(chan) > 0
-        self._channel_x = np.array([qadr(f"{b}_x") for b in chan], dtype=int)
         self._channel_y = np.array([qadr(f"{b}_y") for b in chan], dtype=int)
-        self._channel_xdof = np.array([dadr(f"{b}_x") for b in chan], dtype=int)
         self._channel_yjnt = np.array([jid(f"{b}_y") for b in chan], dtype=int)
         n_pts = self.layout["n_points"]
         idx = np.array([int(b.rsplit("_", 1)[1]) for b in chan], dtype=int)
         self._channel_offset = (n_pts - 1 - idx) * self.element_length
         # Stiffness inside: 1e3 bending-element stiffnesses B/h^3, so the inner rod stays straight
-        # to ~1e-3 of the transverse load scale; the taper spans the exit, x in [-h, h].
+        # to ~1e-3 of the transverse load scale.
         self.channel_stiffness = 1e3 * params.bending_stiffness / self.element_length**3
-        self._taper_x = np.linspace(-1.0, 1.0, 201) * self.element_length
-        self._taper_k = 0.5 * self.channel_stiffness * (1.0 - np.sin(0.5 * np.pi * np.linspace(-1.0, 1.0, 201)))
+        self._taper_x, self._taper_k = exit_profile(params.bending_stiffness, self.element_length, self.channel_stiffness)
         self.configurational_force_on = True
         # Cached array views (MjModel/MjData attribute access costs ~1 us each per step).
         self._qpos, self._qvel, self._qacc = self.data.qpos, self.data.qvel, self.data.qacc
+        self._warn = self.data.warning.number  # live view of MuJoCo's warning counters
         self._xpos, self._eq_active, self._qfrc_applied = self.data.xpos, self.data.eq_active, self.data.qfrc_applied
         self._jnt_stiffness, self._dof_damping = m.jnt_stiffness, m.dof_damping
         self._gravity = np.array(m.opt.gravity)
@@ -212,19 +248,20 @@ class ArmModel:
     def _update_channel(self):
         """Channel and exit of the sleeve, evaluated before each step.
 
-        Channel: a transverse spring k(x) on each vertex's y slide (normal to the sleeve axis),
-        k = k_in inside (x <= -h), 0 outside (x >= h), k_in (1 - sin(pi x / 2h)) / 2 in between:
-        the inner rod is held straight without friction (no axial force). Exit: the configurational
+        Channel: a transverse spring k(xi) on each vertex's y slide (normal to the sleeve axis),
+        with xi the vertex's material coordinate from the exit (see ``exit_profile``): the inner rod
+        is held straight without friction (no axial force). xi is the arc length, not the spatial
+        sleeve coordinate, so a part of the outer rod that bends back behind the exit plane (alpha
+        near pi with P > Pcr) is not caught by the channel. Exit: the configurational
         force M_e^2 / (2B) (thesis eq. 10.27) pushes the rod outwards along the slide, with M_e the
         moment about the exit of the force that the tip mass exerts on the rod end,
         F = m (g - a_tip) - c v_tip (the rod itself is light, as in the massless-rod model of
         ch. 12). A discrete channel cannot produce this force by itself: its restraint acts on
         vertices, so between vertex crossings it does no work on sliding.
         """
-        qpos = self._qpos
-        x = qpos[self._slide_qadr] - self._channel_offset + qpos[self._channel_x]
-        # k(x) from a fine table of the taper profile (one vectorised call per step).
-        self._jnt_stiffness[self._channel_yjnt] = np.interp(x, self._taper_x, self._taper_k)
+        xi = self._qpos[self._slide_qadr] - self._channel_offset
+        # k(xi) from a fine table of the exit profile (one vectorised call per step).
+        self._jnt_stiffness[self._channel_yjnt] = np.interp(xi, self._taper_x, self._taper_k)
         if self.configurational_force_on and self._eq_active[self._tip_eq]:
             self._exit_moment = self._end_moment()
             f = self._exit_moment * self._exit_moment * self._half_inv_b
@@ -395,12 +432,18 @@ class ArmModel:
         return float(max(np.abs(z).max(), abs(self.data.xpos[self._tip_body, 2])))
 
     def is_unstable(self):
-        """True if the state is non-finite or MuJoCo flagged a bad acceleration (it auto-resets then)."""
-        d = self.data
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        """True if MuJoCo flagged a bad qpos, qvel or qacc (it then resets the state) or the state is non-finite.
+
+        Cheap (a few us): MuJoCo checks qpos, qvel and qacc inside every mj_step and counts the
+        failures in ``data.warning`` (the counters survive its auto-reset and are cleared by
+        ``reset``), so the counters are read first; the finiteness of qpos and qvel is then
+        tested through their sums (a NaN or inf anywhere makes the sum non-finite), which also
+        catches a state corrupted after the last step.
+        """
+        w = self._warn
+        if w[_BADQPOS] or w[_BADQVEL] or w[_BADQACC]:
             return True
-        w = mujoco.mjtWarning
-        return any(d.warning[k].number > 0 for k in (w.mjWARN_BADQACC, w.mjWARN_BADQVEL, w.mjWARN_BADQPOS))
+        return not (math.isfinite(self._qpos.sum()) and math.isfinite(self._qvel.sum()))
 
     def check(self):
         """Raise SimulationDiverged if ``is_unstable()``."""

@@ -16,8 +16,9 @@ vertex then approximates theta'(h/2) by a central difference, and the bending le
 which gives second-order convergence (a clamp at the end of the rigid root edge would lengthen the
 arm by h/2, an O(1/N) error). In sleeve modes the rod is longer, ``rod_length`` in total, and
 its inner part lies in a frictionless channel that ends at the exit: transverse springs on the
-vertices' slides normal to the sleeve axis, stiff inside and tapered to zero across the exit
-(ArmModel sets them each step). The configurational force of the exit is applied explicitly by
+vertices' slides normal to the sleeve axis, stiff inside and zero outside, with a compliant
+exit vertex that keeps the bending length equal to l as the rod slides (ArmModel sets them each
+step from the vertices' material coordinate; see ``arm.exit_profile``). The configurational force of the exit is applied explicitly by
 ArmModel (see ArmModel._update_channel for why a discrete channel cannot produce it).
 The channel_upper / channel_lower box geoms only draw the sleeve; they never collide.
 """
@@ -251,8 +252,8 @@ def build_spec(
         b.gravcomp = 0.0 if rod_weight else 1.0
         if backend == "flex" and slide != "locked":
             # Frictionless channel: a transverse spring on each vertex's y slide (normal to the
-            # sleeve axis), stiff inside the sleeve and tapered to zero across the exit; ArmModel
-            # sets its stiffness k(x) each step (see ArmModel._update_channel). Named slides let
+            # sleeve axis), stiff inside the sleeve and zero outside; ArmModel sets its stiffness
+            # k(xi) each step (see ArmModel._update_channel, arm.exit_profile). Named slides let
             # ArmModel find them.
             for j, axis_name in zip(list(b.joints), "xyz"):
                 j.name = f"{bname}_{axis_name}"

@@ -13,6 +13,19 @@
 SoftArmCatapult-v0:
   n_timesteps: 150000
   policy: MlpPolicy
+  # Exploration is the hard part: a random clamp speed is a random walk that never reaches
+  # alpha_s (1.35 pi at P/Pcr = 3, ~106 steps at full speed) within the 200-step limit, and a
+  # first run with only the default landing shaping (40k steps) learned to hold the mass but never
+  # rotated through the snap. The env's own potential-based shaping from the analysis (snap angle
+  # and stored energy, gamma-matched so the optimal policy is unchanged) gives the rotation an
+  # immediate signal; 5-step returns carry the landing reward back to the release decision.
+  # The release is irreversible and fires at action[1] > release_threshold: with the default 0,
+  # SAC's high-entropy start releases within ~15 steps in every episode (second run, 15k steps:
+  # 1000 episodes, mean length 15, none past the snap). release_threshold 0.99 makes an
+  # accidental release rare (~0.4 % a step at the initial policy), so the early episodes explore
+  # the rotation; the scripted baseline releases with action 1.0 and is unaffected.
+  env_kwargs: {snap_shaping_weight: 1.0, energy_shaping_weight: 0.5, release_threshold: 0.99}
+  n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
@@ -30,6 +43,9 @@ SoftArmCatapult-v0:
 SoftArmReach-v0:
   n_timesteps: 200000
   policy: MlpPolicy
+  # 3-step returns carry the success bonus (+10, terminal) back faster than 1-step TD; a first
+  # 1-step run reached a mean evaluation distance of only ~0.25 L after 40k steps (25 min).
+  n_steps: 3
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
   buffer_size: 200000

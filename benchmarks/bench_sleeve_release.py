@@ -1,6 +1,6 @@
 """Timing of the sliding-sleeve solver (prints figures; never asserts on time).
 
-    python -m softarm_env.elastica.sleeve_bench
+    python benchmarks/bench_sleeve_release.py
 
 Reports, in one run so that ratios are comparable: the table build, one recorded release, N
 releases one by one versus the same N as one vectorised batch, and one transition load.
@@ -13,10 +13,10 @@ import time
 
 import numpy as np
 
-from . import sleeve_family
-from . import sleeve_release as sr
-from .sleeve import simulate_release
-from .sleeve_map import transition_load
+from softarm_env.elastica import sleeve_family
+from softarm_env.elastica import sleeve_release as sr
+from softarm_env.elastica.sleeve import simulate_release
+from softarm_env.elastica.sleeve_map import transition_load
 
 
 def _batch(ps, alpha, rtol):
