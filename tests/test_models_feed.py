@@ -8,11 +8,13 @@ exact closed form ``stable_branch_state``; the comparison is on the branch the r
 nearer of primary and mirrored, which at alpha = pi with P > Pcr are mirror images), and the test
 also asserts that it is the primary one, since the rod is rotated there from alpha = 0.
 
-Measured (this file's settle, 4 s): tip error / l = 0.013 (l = 0.203, 0.84 pi), 0.011
-(0.33, pi/2), 0.012 (0.393, pi), and <= 0.018 at pi/2 over a whole cell of lengths
-l = 0.30 + k h / 6 (with the former tapered channel: 0.124, 0.032, 0.81 and 0.053). The locked
-clamp at the same h gives 0.010 at (0.31, pi/2) and 0.031-0.041 at (0.203, 0.84 pi), so the
-feed mode is now at the resolution limit of the rod. Default run: ~30 s on a loaded 2-core box.
+Measured (this file's settle, 4 s; 8 s gives the same to 1e-4): tip error / l = 0.021
+(l = 0.203, 0.84 pi), 0.002 (0.33, pi/2), 0.021 (0.393, pi; 1.03 from the mirrored branch), and
+0.002-0.010 at pi/2 over a whole cell of lengths l = 0.30 + k h / 6. With the former channel
+(tapered over [-h, h] in the spatial sleeve coordinate): 0.124, 0.032, 0.81 (the channel caught
+the outer rod bent back behind the exit plane) and 0.008-0.053. The locked clamp at the same h
+gives 0.031-0.041 at (0.203, 0.84 pi), 0.010 at (0.31, pi/2) and 0.027 at (0.393, pi): the feed
+mode is now at the resolution limit of the rod. Default run: ~15 s (2 workers, loaded box).
 """
 
 import math
@@ -79,7 +81,9 @@ def branch_errors(tip, ell, alpha):
 
 # (l [m], alpha/pi, tolerance / l): the cases of the environment helper's report (short l,
 # alpha = pi/2, alpha = pi with P/Pcr = 6.3, where the rod bends back behind the exit plane).
-CASES = [(0.203, 0.84, 0.02), (0.33, 0.5, 0.02), (0.393, 1.0, 0.02)]
+# Tolerances: the rod's resolution (the locked clamp at the same h: 0.031-0.041 at (0.203, 0.84 pi),
+# 0.010 at (0.31, pi/2), 0.027 at (0.393, pi)), not the exit.
+CASES = [(0.203, 0.84, 0.03), (0.33, 0.5, 0.01), (0.393, 1.0, 0.03)]
 
 
 @pytest.mark.parametrize("ell, alpha_pi, tol", CASES)
@@ -101,7 +105,7 @@ def test_feed_static_tip_over_one_cell_of_lengths(arm):
     for k in range(6):
         ell = 0.30 + k * H / 6
         errs.append(branch_errors(settle(arm, ell, alpha), ell, alpha)["primary"])
-    assert max(errs) < 0.025, errs
+    assert max(errs) < 0.015, errs
 
 
 def test_feed_configurational_force_stays_stable_through_snaps():

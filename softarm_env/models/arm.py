@@ -450,5 +450,5 @@ class ArmModel:
         if self.is_unstable():
             raise SimulationDiverged(
                 f"simulation diverged at t = {self.time:.4g} s (backend {self.backend}, "
-                f"{self.n_elements} elements, timestep {self.timestep} s): non-finite state or bad acceleration"
+                f"{self.n_elements} elements, timestep {self.timestep} s): non-finite state or MuJoCo bad qpos/qvel/qacc warning"
             )
