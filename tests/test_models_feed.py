@@ -110,10 +110,10 @@ def test_feed_static_tip_over_one_cell_of_lengths(arm):
 
 def test_feed_configurational_force_stays_stable_through_snaps():
     """Reach load, l = 0.393 m (P/Pcr = 6.3), clamp at 2 rad/s for 3 s (alpha to 1.9 pi, past the
-    snap at ~1.7 pi), velocity-servo feed, configurational force on: no divergence, and the
-    applied force equals M_e^2 / (2B) of the reported exit moment."""
+    snap at ~1.7 pi), velocity-servo feed: no divergence; M_e^2 / (2B) is computed from the exit
+    moment and, not being applied in feed mode, subtracted in the feed force reading."""
     arm = feed_arm(zeta=0.0, clamp_control="velocity", feed_control="velocity")
-    assert arm.configurational_force_on
+    assert arm.configurational_force_on and not arm.apply_configurational_force
     arm.reset(0.0, length=0.393)
     arm.set_clamp_target(2.0)
     arm.set_feed_target(0.0)
@@ -123,11 +123,44 @@ def test_feed_configurational_force_stays_stable_through_snaps():
         assert not arm.is_unstable()
         f, me = arm.configurational_force(), arm.exit_moment()
         assert f == pytest.approx(me * me / (2.0 * arm.params.bending_stiffness), rel=1e-12)
+        servo = arm._servo_force(arm._feed_act, arm._slide_qadr, arm._slide_dadr)
+        assert arm.feed_force() == pytest.approx(servo - f, rel=1e-12, abs=1e-12)
+        assert arm.data.qfrc_applied[arm._slide_dadr] == 0.0
         peak = max(peak, f)
     assert arm.clamp_angle() > 1.8 * math.pi
     # The moment of the tip load about the exit reaches ~P l: M^2 / 2B ~ (P l)^2 / 2B = 2 P here.
     assert peak > 1.0 * arm.params.load
-    assert abs(arm.outer_length() - 0.393) < 0.05
+    assert abs(arm.outer_length() - 0.393) < 0.01
+
+
+def random_feed_run(apply, n_control=400, seed=0):
+    """SoftArmReach-v0 actuation on ArmModel: velocity servos, random clamp (+-2 rad/s) and feed
+    (+-0.2 m/s, cut to keep l in [0.2, 0.42] m) commands held for 10 physics steps each, with
+    bursts to the limits, tip damper zeta = 0.5. Returns the control step of divergence or None."""
+    arm = feed_arm(zeta=0.5, clamp_control="velocity", feed_control="velocity")
+    arm.apply_configurational_force = apply
+    rng = np.random.default_rng(seed)
+    arm.reset(0.0, length=0.3)
+    dt = 10 * arm.timestep
+    for i in range(n_control):
+        a0, a1 = rng.uniform(-1.0, 1.0, 2) if i % 50 < 40 else (1.0, 1.0)
+        ell = arm.outer_length()
+        arm.set_clamp_target(2.0 * a0)
+        arm.set_feed_target(min(max(0.2 * a1, (0.2 - ell) / dt), (L_MAX - ell) / dt))
+        arm.step(10)
+        if arm.is_unstable():
+            return i
+    return None
+
+
+def test_feed_mode_does_not_apply_the_configurational_force():
+    """The documented feed-mode behaviour and its reason: applied explicitly, the force makes this
+    run diverge (at control step 45 here); computed and only subtracted in feed_force(), the
+    run stays finite for its 8 s. The free sleeve applies it."""
+    assert random_feed_run(apply=False) is None
+    assert random_feed_run(apply=True) is not None
+    prm = BASE.replace(length=L_MID, tip_mass=0.1)
+    assert ArmModel(prm, n_elements=N_EL, slide="free").apply_configurational_force
 
 
 @pytest.mark.parametrize("field", ["qvel", "qpos"])

@@ -42,9 +42,13 @@ API (all SI units, world frame):
 ``clamp_angle()`` / ``clamp_velocity()``   alpha [rad], [rad/s]
 ``clamp_torque()`` / ``clamp_moment()``    motor torque tau [N m]; M(0) = -tau
 ``outer_length()`` / ``outer_length_rate``  l [m], dl/dt [m/s]
-``feed_force()``                           feed motor force along the outward axis [N]
+``feed_force()``                           feed motor force along the outward axis [N] (minus
+                                           M_e^2/(2B) where that is not applied: feed mode)
 ``exit_moment()``                          bending moment at the sleeve exit [N m] (sleeve modes)
-``configurational_force()``                M_e^2 / (2B) [N] applied at the exit (sleeve modes)
+``configurational_force()``                M_e^2 / (2B) [N] at the exit in the last step (sleeve
+                                           modes; applied to the slide only if
+                                           ``apply_configurational_force``, True in slide="free")
+``exit_profile(B, h, k_in)``               channel stiffness table of the sleeve exit (module level)
 ``out_of_plane()``                         max |z| of rod and tip [m]
 ``is_unstable()`` / ``check()``            divergence test / raise SimulationDiverged
 ``save_state()`` / ``restore_state(s)``    full integration state (mjSTATE_INTEGRATION)
@@ -60,10 +64,13 @@ against ~250 us for mj_step in the Reach set-up).
 
 Sleeve exit (slide="feed" / "free"): the channel acts on the vertices' material coordinate xi
 from the exit, with the compliant exit profile of :func:`exit_profile`, so the bending length is
-l (to the resolution of the rod) at every slide position. The configurational force is applied in
-both sleeve modes; in slide="feed" it only changes the effort of the feed servo (the motor holds
-the length) and it is stable there (tests/test_models_feed.py: 2 rad/s through the snap-back at
-P/Pcr = 6.3). Set ``configurational_force_on = False`` to leave it out.
+l (to the resolution of the rod) at every slide position. The configurational force M_e^2/(2B)
+of the exit is computed in both sleeve modes. In slide="free" it acts on the slide. In
+slide="feed" the motor imposes l, so the force only changes the motor's effort: it is not
+applied, and ``feed_force()`` reports the servo force minus M_e^2/(2B) (exact in statics);
+applied explicitly it drove the feed servo into saturation and the model diverged at the Reach
+loads (see ``_update_channel``). Set ``apply_configurational_force`` to change this, and
+``configurational_force_on = False`` to drop the force altogether.
 """
 
 from __future__ import annotations
@@ -83,6 +90,7 @@ _BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 _BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
+
 def exit_profile(bending_stiffness, h, k_in, n=401):
     r"""Channel stiffness table k(xi) [N/m] of the sleeve exit, xi = material coordinate from the exit [m].
 
@@ -100,9 +108,12 @@ def exit_profile(bending_stiffness, h, k_in, n=401):
 
     so that the first edge (j-1, j) turns about vertex j-1 with the rotational stiffness
     B/h + k h^2 = B/c: the compliance c/B of the free rod between the exit and the end of that
-    cell, xi_j - h/2. The bending length is then l at every slide position, to O(h^2): k = k_in
-    (capped) for xi <= h/2, where vertex j is fully pinned and clamps the rod at the exit exactly,
-    and k falls continuously to 0 at xi = 3h/2, where vertex j-1 takes over as the exit vertex.
+    cell, xi_j - h/2. The bending length is then l at every slide position: k = k_in (capped)
+    for xi <= h/2, where vertex j is fully pinned and clamps the rod at the exit exactly (as the
+    locked clamp does), and k falls continuously to 0 at xi = 3h/2, where vertex j-1 takes over
+    as the exit vertex. Measured in the Reach set-up (10 elements, h = 0.0295 m; see
+    tests/test_models_feed.py): static tip error vs the elastica 0.2-1.0 % l at alpha = pi/2 over
+    a whole cell of lengths (the former taper: 0.8-5.3 %; the locked clamp at the same h: 1.0 %).
 
     Returns (xi, k) arrays for ``np.interp`` (k = k_in below the table, 0 above).
     """
@@ -179,8 +190,13 @@ class ArmModel:
         # Stiffness inside: 1e3 bending-element stiffnesses B/h^3, so the inner rod stays straight
         # to ~1e-3 of the transverse load scale.
         self.channel_stiffness = 1e3 * params.bending_stiffness / self.element_length**3
-        self._taper_x, self._taper_k = exit_profile(params.bending_stiffness, self.element_length, self.channel_stiffness)
+        self._taper_x, self._taper_k = exit_profile(
+            params.bending_stiffness, self.element_length, self.channel_stiffness
+        )
         self.configurational_force_on = True
+        # Whether the configurational force acts on the slide (free sleeve) or is only added to the
+        # feed force reading (feed mode, where the motor imposes l; see _update_channel).
+        self.apply_configurational_force = self.slide_mode == "free"
         # Cached array views (MjModel/MjData attribute access costs ~1 us each per step).
         self._qpos, self._qvel, self._qacc = self.data.qpos, self.data.qvel, self.data.qacc
         self._warn = self.data.warning.number  # live view of MuJoCo's warning counters
@@ -258,6 +274,15 @@ class ArmModel:
         F = m (g - a_tip) - c v_tip (the rod itself is light, as in the massless-rod model of
         ch. 12). A discrete channel cannot produce this force by itself: its restraint acts on
         vertices, so between vertex crossings it does no work on sliding.
+
+        Where the force goes: in slide="free" it is the generalised force of the slide. In
+        slide="feed" (``apply_configurational_force = False``) the motor imposes l, so the force
+        only changes the motor's effort: it is not applied but subtracted in ``feed_force()``,
+        which is exact in statics (hold_in_sleeve) and whenever the servo holds its target.
+        Applied explicitly at the Reach loads (P = 13 N, p up to 18), it drove the feed servo
+        into its force limit and the model diverged within 0.5 s of random feed and clamp
+        commands, with or without the tip inertia term, where the same run without it stays
+        finite (tests/test_models_feed.py).
         """
         xi = self._qpos[self._slide_qadr] - self._channel_offset
         # k(xi) from a fine table of the exit profile (one vectorised call per step).
@@ -268,7 +293,7 @@ class ArmModel:
         else:
             self._exit_moment = 0.0
             f = 0.0
-        self._qfrc_applied[self._slide_dadr] = f
+        self._qfrc_applied[self._slide_dadr] = f if self.apply_configurational_force else 0.0
         self._configurational_force = f
 
     def _end_moment(self):
@@ -294,7 +319,11 @@ class ArmModel:
         return self._exit_moment if self._has_channel else self.clamp_moment()
 
     def configurational_force(self):
-        """Outward axial force M_e^2 / (2B) [N] applied at the sleeve exit in the last step (sleeve modes)."""
+        """Outward axial force M_e^2 / (2B) [N] of the sleeve exit in the last step (sleeve modes).
+
+        Applied to the slide when ``apply_configurational_force`` (slide="free"); in slide="feed"
+        it is only subtracted in ``feed_force()`` (see ``_update_channel``).
+        """
         return self._configurational_force
 
     def _update_tip_damper(self, ell=None):
@@ -417,10 +446,16 @@ class ArmModel:
         return float(self.data.qvel[self._slide_dadr]) if self._has_slide else 0.0
 
     def feed_force(self):
-        """Feed motor force on the rod along the outward sleeve axis [N] (0 unless slide='feed')."""
+        """Feed motor force on the rod along the outward sleeve axis [N] (0 unless slide='feed').
+
+        The servo force, minus the configurational force M_e^2/(2B) when it is computed but not
+        applied (the feed-mode default, see ``_update_channel``): the force the motor would
+        exert to hold the rod against it.
+        """
         if self.slide_mode != "feed":
             return 0.0
-        return self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr)
+        f = self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr)
+        return f if self.apply_configurational_force else f - self._configurational_force
 
     def rod_shape(self):
         """(n, 2) positions [m] of the free rod vertices from the clamp side to the end."""
@@ -450,5 +485,6 @@ class ArmModel:
         if self.is_unstable():
             raise SimulationDiverged(
                 f"simulation diverged at t = {self.time:.4g} s (backend {self.backend}, "
-                f"{self.n_elements} elements, timestep {self.timestep} s): non-finite state or MuJoCo bad qpos/qvel/qacc warning"
+                f"{self.n_elements} elements, timestep {self.timestep} s): non-finite state or a MuJoCo "
+                "bad qpos/qvel/qacc warning"
             )

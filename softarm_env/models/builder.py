@@ -18,9 +18,10 @@ arm by h/2, an O(1/N) error). In sleeve modes the rod is longer, ``rod_length`` 
 its inner part lies in a frictionless channel that ends at the exit: transverse springs on the
 vertices' slides normal to the sleeve axis, stiff inside and zero outside, with a compliant
 exit vertex that keeps the bending length equal to l as the rod slides (ArmModel sets them each
-step from the vertices' material coordinate; see ``arm.exit_profile``). The configurational force of the exit is applied explicitly by
-ArmModel (see ArmModel._update_channel for why a discrete channel cannot produce it).
-The channel_upper / channel_lower box geoms only draw the sleeve; they never collide.
+step from the vertices' material coordinate; see ``arm.exit_profile``). The configurational
+force of the exit is applied explicitly by ArmModel (see ArmModel._update_channel for why a
+discrete channel cannot produce it). The channel_upper / channel_lower box geoms only draw the
+sleeve; they never collide.
 """
 
 from __future__ import annotations

@@ -17,14 +17,18 @@ SoftArmCatapult-v0:
   # alpha_s (1.35 pi at P/Pcr = 3, ~106 steps at full speed) within the 200-step limit, and a
   # first run with only the default landing shaping (40k steps) learned to hold the mass but never
   # rotated through the snap. The env's own potential-based shaping from the analysis (snap angle
-  # and stored energy, gamma-matched so the optimal policy is unchanged) gives the rotation an
-  # immediate signal; 5-step returns carry the landing reward back to the release decision.
+  # and stored energy) gives the rotation an immediate signal; 5-step returns carry the landing
+  # reward back to the release decision.
   # The release is irreversible and fires at action[1] > release_threshold: with the default 0,
   # SAC's high-entropy start releases within ~15 steps in every episode (second run, 15k steps:
-  # 1000 episodes, mean length 15, none past the snap). release_threshold 0.99 makes an
-  # accidental release rare (~0.4 % a step at the initial policy), so the early episodes explore
-  # the rotation; the scripted baseline releases with action 1.0 and is unaffected.
-  env_kwargs: {snap_shaping_weight: 1.0, energy_shaping_weight: 0.5, release_threshold: 0.99}
+  # 1000 episodes, mean length 15, none past the snap). With 0.99 (third run, 50k steps) the
+  # agent stopped releasing altogether: the snap potential is <= 0, and with shaping_gamma < 1 a
+  # constant negative potential pays (1 - gamma) |Phi| a step for merely holding on, a survival
+  # bonus the time limit makes real; the deterministic policy sat still and never threw.
+  # Hence release_threshold 0.9 (accidental releases ~7 % a step at the start, and the policy
+  # can still reach the trigger) and shaping_gamma 1 (pure differences, no survival bonus; the
+  # residual (1 - gamma) bias favours states of high potential, i.e. near the snap).
+  env_kwargs: {snap_shaping_weight: 1.0, energy_shaping_weight: 0.5, release_threshold: 0.9, shaping_gamma: 1.0}
   n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.
   normalize: {norm_obs: true, norm_reward: false}
@@ -61,8 +65,11 @@ SoftArmReach-v0:
   eval_episodes: 5
 
 SoftArmSleeve-v0:
+  # Not tuned: no full run fitted the session's CPU budget (see training/RESULTS.md); the
+  # settings are those of Reach (3-step returns, 1:4 update ratio).
   n_timesteps: 100000
   policy: MlpPolicy
+  n_steps: 3
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
   buffer_size: 100000
