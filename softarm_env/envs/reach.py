@@ -132,7 +132,7 @@ class SoftArmReachEnv(SoftArmEnv):
     |------------------------|-------|------------------------------------------|-------|-------------|
     | `preset`               | str   | `"catapult_short"`                       | -     | material and section preset (its length is replaced by the range) |
     | `backend`              | str   | `"auto"`                                 | -     | rod backend: "auto", "flex" or "cable" |
-    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error vs the elastica, current feed model: 3 % l at l = 0.33 m, alpha = pi/2; 12 % at l = 0.2 m, alpha = 0.84 pi) |
+    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error vs the elastica: 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
     | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
     | `target_mode`          | str   | `"workspace"`                            | -     | "workspace" or "optimal" |
@@ -248,11 +248,6 @@ class SoftArmReachEnv(SoftArmEnv):
             rod_length=l_max + 2.0 * h,
             timestep=timestep,
         )
-        # The feed motor holds the rod, so the exit's configurational force M^2/(2B) only changes
-        # the feed force. ArmModel applies it explicitly from the tip acceleration of the previous
-        # step, which diverges at the loads of this task (reported to the models owner): off here.
-        if hasattr(self.arm, "configurational_force_on"):
-            self.arm.configurational_force_on = False
         if self._mode == "optimal":
             lengths, _, _ = optimal_arm_table(*self._phi_range)
             need = [float(lengths(p)) * self._load_length for p in np.linspace(*self._phi_range, 33)]
