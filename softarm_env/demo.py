@@ -121,8 +121,9 @@ def load_agent(model_dir, best=False) -> Agent:
 def baseline_policies(env):
     """{name: policy} of the scripted baselines of ``env``'s task (``softarm_env.baselines``).
 
-    Catapult: the elastica throw; Reach: the elastica servo; Sleeve: the equilibrium hold. The
-    rigid-arm throw is an analytical number, see :func:`rigid_arm_metrics`.
+    Catapult: the elastica throw; Reach: the elastica servo; Sleeve: the sleeve held still at its
+    release inclination (and a scripted hold, once ``baselines`` has one). The rigid-arm throw is
+    an analytical number, see :func:`rigid_arm_metrics`.
     """
     from . import baselines
 
@@ -134,7 +135,13 @@ def baseline_policies(env):
         "SoftArmSleeveEnv": "SleeveHoldPolicy",
     }
     cls = getattr(baselines, table.get(name, ""), None)
-    return {} if cls is None else {"elastica_scripted": cls(env)}
+    out = {} if cls is None else {"elastica_scripted": cls(env)}
+    if name == "SoftArmSleeveEnv":
+        # No scripted Sleeve controller exists (softarm_env.baselines); the reference is the
+        # uncontrolled sleeve, held at its release inclination.
+        n = env.action_space.shape[0]
+        out["fixed_sleeve"] = lambda obs: np.zeros(n, dtype=np.float32)
+    return out
 
 
 def rigid_arm_metrics(env):
@@ -246,8 +253,11 @@ def simulated_potential_energy(arm, load, alpha):
     return bending + load * ell * ell / B * float(arm.tip_position()[1]) / ell
 
 
-def throw_trace(agent: Agent, seed=1_000_000):
+def throw_trace(agent: Agent, seed=1_000_000, policy_factory=None):
     """One seeded catapult episode of ``agent`` with the per-step quantities of the comparison.
+
+    ``policy_factory(env) -> policy`` runs another policy in the agent's env instead (the demo
+    uses it for the scripted elastica throw when the agent does not throw).
 
     Returns a dict of arrays (t [s], alpha [rad], tip / l, moment M(0)/(P l), acceleration / g,
     V l / B while attached, released flag) and scalars (load_ratio, landing_distance / l,
@@ -257,7 +267,10 @@ def throw_trace(agent: Agent, seed=1_000_000):
     env = agent.make_env()
     try:
         u = env.unwrapped
+        policy = agent if policy_factory is None else policy_factory(env)
         obs, info = env.reset(seed=int(seed))
+        if hasattr(policy, "reset"):
+            policy.reset()
         arm = u.arm
         p = arm.params
         ell, g = p.length, p.gravity
@@ -266,7 +279,7 @@ def throw_trace(agent: Agent, seed=1_000_000):
         v_prev = np.asarray(info["tip_velocity"])
         done = False
         while not done:
-            obs, _, term, trunc, info = env.step(agent(obs))
+            obs, _, term, trunc, info = env.step(policy(obs))
             done = term or trunc
             v = np.asarray(info["tip_velocity"])
             rec["t"].append(arm.time)
@@ -321,7 +334,7 @@ def _branch_energies(load_ratio, n=241):
     return a1, v1, a2, v2
 
 
-def write_throw_figure(trace, path):
+def write_throw_figure(trace, path, who="agent"):
     """Figure: the simulated throw against the elastica (snap angle, energy released). Returns a summary dict."""
     import matplotlib
 
@@ -352,11 +365,11 @@ def write_throw_figure(trace, path):
     ax.set_aspect("equal")
     ax.set_xlabel("x / l")
     ax.set_ylabel("y / l")
-    ax.set_title(f"agent's throw, P/Pcr = {r:.3g}: lands at {trace['landing_distance']:.2f} l")
+    ax.set_title(f"{who} throw, P/Pcr = {r:.3g}: lands at {trace['landing_distance']:.2f} l")
     ax.legend(fontsize=8, loc="upper left")
 
     ax = axes[1]
-    ax.plot(trace["t"], alpha / math.pi, "C0-", label="clamp angle (agent)")
+    ax.plot(trace["t"], alpha / math.pi, "C0-", label=f"clamp angle ({who} policy)")
     ax.axhline(a_s / math.pi, color="k", ls=":", label=f"elastica $\\alpha_s/\\pi$ = {a_s / math.pi:.4f}")
     if a_sim is not None:
         ax.axhline(a_sim / math.pi, color="C1", ls="--", label=f"MuJoCo snap (max of V) {a_sim / math.pi:.4f}")
@@ -437,7 +450,16 @@ def run_demo(out_dir="out/demo", models_dir=None, episodes=5, analytical_figures
             rows.append((env_id, name, unit, m.get(key)))
         if env_id.startswith("SoftArmCatapult"):
             print("[demo] throw against the elastica ...", flush=True)
-            summary["throw_vs_elastica"] = write_throw_figure(throw_trace(agent), out / "throw_vs_elastica.png")
+            trace, who = throw_trace(agent), "agent"
+            if trace["landing_distance"] <= 0.0:
+                # The figure is about the physics of the throw: if the agent did not throw, show
+                # the scripted elastica throw in the same env instead (and say so).
+                from .baselines import ElasticaCatapultPolicy
+
+                print("[demo]   the agent did not throw; the figure shows the scripted elastica throw", flush=True)
+                trace, who = throw_trace(agent, policy_factory=ElasticaCatapultPolicy), "scripted elastica"
+            summary["throw_vs_elastica"] = write_throw_figure(trace, out / "throw_vs_elastica.png", who=who)
+            summary["throw_vs_elastica"]["policy"] = who
     if analytical_figures:
         from .figures import clamp, sleeve
 
@@ -452,6 +474,7 @@ def run_demo(out_dir="out/demo", models_dir=None, episodes=5, analytical_figures
     for env_id, policy, unit, value in rows:
         print(f"  {env_id:<20} {policy:<20} {unit:<22} {_fmt(value)}")
     t = summary.get("throw_vs_elastica", {})
+    print(f"  throw of the figure: {t.get('policy', '-')} policy")
     print(f"  snap angle / pi: elastica {_fmt(t.get('snap_angle_elastica_over_pi'))}, "
           f"MuJoCo throw {_fmt(t.get('snap_angle_sim_over_pi'))}")
     print(f"  energy released E_R l/B: elastica {_fmt(t.get('energy_release_elastica'))}, "

@@ -88,7 +88,10 @@ def plot_runs(runs, out, window=50, title=None):
             axes[1].fill_between(d["timesteps"], mean - std, mean + std, color=color, alpha=0.2)
     axes[0].set_ylabel(f"episode return (moving avg, {window} episodes)")
     axes[1].set_ylabel("evaluation return (deterministic, separate env)")
+    from matplotlib.ticker import FuncFormatter
+
     for ax in axes:
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:.0f}k"))
         ax.set_xlabel("env steps")
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8)

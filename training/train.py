@@ -50,6 +50,8 @@ def build_parser():
     p.add_argument("--torch-threads", type=int, default=1, help="torch CPU threads (the machine is shared)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop after this wall time (the 1 h budget)")
     p.add_argument("--ship", default=None, help="copy model + stats + config into this folder at the end")
+    p.add_argument("--ship-best", action="store_true",
+                   help="with --ship: ship the EvalCallback's best checkpoint (and its VecNormalize stats) as the model")
     p.add_argument("--final-eval", type=int, default=0, metavar="N",
                    help="with --ship: then run training/evaluate.py on it over N episodes (writes eval.json + mp4)")
     p.add_argument("--verbose", type=int, default=0)
@@ -211,7 +213,7 @@ def train(args) -> Path:
     env.close()
     eval_env.close()
     if args.ship:
-        ship(run, Path(args.ship))
+        ship(run, Path(args.ship), best=args.ship_best)
         if args.final_eval:
             from training.evaluate import main as evaluate_main
 
@@ -231,12 +233,36 @@ def _env_arguments(env_id):
     return set(inspect.signature(creator).parameters)
 
 
-def ship(run: Path, dest: Path) -> None:
-    """Copy what loading the agent needs (model, VecNormalize stats, config, eval log) into ``dest``."""
+def ship(run: Path, dest: Path, best: bool = False) -> None:
+    """Copy what loading the agent needs (model, VecNormalize stats, config, eval log) into ``dest``.
+
+    ``best=True`` ships the EvalCallback's best checkpoint (selected on the evaluation env's own
+    seeds, never on the held-out evaluation seeds) as ``model.zip`` / ``vecnormalize.pkl``, and
+    records which checkpoint it was in ``config.yml``.
+    """
+    import numpy as np
+    import yaml
+
     dest.mkdir(parents=True, exist_ok=True)
-    for name in ("model.zip", "vecnormalize.pkl", "config.yml", "evaluations.npz", "best_model.zip", "best_vecnormalize.pkl"):
-        if (run / name).exists():
-            shutil.copy2(run / name, dest / name)
+    prefix = "best_" if best else ""
+    names = {f"{prefix}model.zip": "model.zip", f"{prefix}vecnormalize.pkl": "vecnormalize.pkl",
+             "config.yml": "config.yml", "evaluations.npz": "evaluations.npz"}
+    if best and not (run / "best_vecnormalize.pkl").exists():
+        names["vecnormalize.pkl"] = "vecnormalize.pkl"
+    for src, dst in names.items():
+        if (run / src).exists():
+            shutil.copy2(run / src, dest / dst)
+    if best and (run / "evaluations.npz").exists():
+        d = np.load(run / "evaluations.npz")
+        i = int(np.argmax(d["results"].mean(axis=1)))
+        with open(dest / "config.yml") as f:
+            cfg = yaml.safe_load(f)
+        cfg["shipped_checkpoint"] = {
+            "file": "best_model.zip of the run (EvalCallback best on its own seeds 10000+)",
+            "timesteps": int(d["timesteps"][i]),
+            "eval_return": float(d["results"].mean(axis=1)[i]),
+        }
+        save_yaml(cfg, dest / "config.yml")
 
 
 def main(argv=None) -> int:
