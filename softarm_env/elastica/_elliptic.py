@@ -51,6 +51,8 @@ d alpha / d psi_l = eta(0) vanishes exactly at a fold.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from scipy import integrate, optimize, special
 
@@ -81,10 +83,41 @@ def _complete_K(m, m1):
     return np.where(m < 0.5, special.ellipk(m), special.ellipkm1(m1))
 
 
-def _jacobi_eps(u, m):
-    """Jacobi epsilon function eps(u|m) = E(am(u|m) | m), for any real u."""
-    _, _, _, ph = special.ellipj(u, m)
-    return special.ellipeinc(ph, m)
+class _AtClamp(NamedTuple):
+    """Closed-form ingredients at the clamp, u0 = K(m) - omega_l (see the module docstring)."""
+
+    omega_l: np.ndarray
+    psi_r: np.ndarray  # tip angle reduced to [0, 2 pi)
+    turns: np.ndarray  # psi_l = psi_r + 2 pi turns
+    k: np.ndarray
+    m: np.ndarray
+    m1: np.ndarray
+    straight: np.ndarray  # rows replaced by the straight-rod values
+    K: np.ndarray
+    u0: np.ndarray
+    sn0: np.ndarray
+    cn0: np.ndarray
+    dn0: np.ndarray
+    am0: np.ndarray
+
+
+def _at_clamp(omega_l, psi_l, straight_tol) -> _AtClamp:
+    """Shared set-up of the closed forms: reduced tip angle, modulus and Jacobi functions at u0.
+
+    Rows closer than ``straight_tol`` (in |sin(psi_l/2)|) to a straight configuration get a dummy
+    parameter m = 1/2, so nothing non-finite is computed; callers replace those rows by the
+    straight-rod values.
+    """
+    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
+    psi_r, j = _reduce(psi_l)
+    k, m, m1 = _modulus(psi_r)
+    straight = m1 < straight_tol**2
+    ms = np.where(straight, 0.5, m)
+    m1s = np.where(straight, 0.5, m1)
+    K = _complete_K(ms, m1s)
+    u0 = K - omega_l
+    sn0, cn0, dn0, ph0 = special.ellipj(u0, ms)
+    return _AtClamp(omega_l, psi_r, j, k, ms, m1s, straight, K, u0, sn0, cn0, dn0, ph0)
 
 
 def clamp_angle(omega_l, psi_l):
@@ -99,18 +132,9 @@ def clamp_angle(omega_l, psi_l):
     -------
     alpha : ndarray [rad], the clamp angle (tangent angle at s = 0 from the force direction).
     """
-    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
-    psi_r, j = _reduce(psi_l)
-    k, m, m1 = _modulus(psi_r)
-    straight = m1 < _STRAIGHT_EPS**2
-    m1s = np.where(straight, 0.5, m1)
-    ms = np.where(straight, 0.5, m)
-    K = _complete_K(ms, m1s)
-    sn, _, _, _ = special.ellipj(K - omega_l, ms)
-    ratio = np.clip(k * sn, -1.0, 1.0)
-    alpha = np.pi + 2.0 * np.arcsin(ratio)
-    alpha = np.where(straight, psi_r, alpha)
-    return alpha + TWO_PI * j
+    c = _at_clamp(omega_l, psi_l, _STRAIGHT_EPS)
+    alpha = np.pi + 2.0 * np.arcsin(np.clip(c.k * c.sn0, -1.0, 1.0))
+    return np.where(c.straight, c.psi_r, alpha) + TWO_PI * c.turns
 
 
 def tip_state(omega_l, psi_l):
@@ -127,24 +151,15 @@ def tip_state(omega_l, psi_l):
     x, y : ndarray, tip position / l in the force frame (force along -Y).
     moment : ndarray, clamp moment M(0) / (F l), counterclockwise positive (= -x by moment balance).
     """
-    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
-    psi_r, j = _reduce(psi_l)
-    k, m, m1 = _modulus(psi_r)
-    straight = m1 < _STRAIGHT_EPS**2
-    ms = np.where(straight, 0.5, m)
-    m1s = np.where(straight, 0.5, m1)
-    K = _complete_K(ms, m1s)
-    E = special.ellipe(ms)
-    u0 = K - omega_l
-    sn0, cn0, _, ph0 = special.ellipj(u0, ms)
-    eps0 = special.ellipeinc(ph0, ms)
-    alpha = np.pi + 2.0 * np.arcsin(np.clip(k * sn0, -1.0, 1.0))
-    x = -2.0 * k * cn0 / omega_l
-    y = (2.0 * E - K - 2.0 * eps0 + u0) / omega_l
-    alpha = np.where(straight, psi_r, alpha)
-    x = np.where(straight, 0.0, x)
-    y = np.where(straight, -np.cos(psi_r), y)
-    return alpha + TWO_PI * j, x, y, -x
+    c = _at_clamp(omega_l, psi_l, _STRAIGHT_EPS)
+    eps0 = special.ellipeinc(c.am0, c.m)
+    alpha = np.pi + 2.0 * np.arcsin(np.clip(c.k * c.sn0, -1.0, 1.0))
+    x = -2.0 * c.k * c.cn0 / c.omega_l
+    y = (2.0 * special.ellipe(c.m) - c.K - 2.0 * eps0 + c.u0) / c.omega_l
+    alpha = np.where(c.straight, c.psi_r, alpha)
+    x = np.where(c.straight, 0.0, x)
+    y = np.where(c.straight, -np.cos(c.psi_r), y)
+    return alpha + TWO_PI * c.turns, x, y, -x
 
 
 def shape(omega_l, psi_l, s):
@@ -237,7 +252,7 @@ def tip_angles_at(omega_l, alpha, n_samples=4001):
 
 
 # ---------------------------------------------------------------------------------------------
-# Appended by the clamp-elastica module: slope of the clamp angle and closed-form energies.
+# Slope of the clamp angle and closed-form energies.
 # ---------------------------------------------------------------------------------------------
 
 
@@ -264,24 +279,15 @@ def clamp_angle_slope(omega_l, psi_l):
     -------
     ndarray, d alpha / d psi_l (dimensionless).
     """
-    omega_l, psi_l = np.broadcast_arrays(np.asarray(omega_l, float), np.asarray(psi_l, float))
-    psi_r, _ = _reduce(psi_l)
-    k, m, m1 = _modulus(psi_r)
-    half_sin = np.sin(0.5 * psi_r)
-    straight = np.abs(half_sin) < 1e-7
-    ms = np.where(straight, 0.5, m)
-    m1s = np.where(straight, 0.5, m1)
-    hs = np.where(straight, 1.0, half_sin)
-    K = _complete_K(ms, m1s)
-    E = special.ellipe(ms)
-    u0 = K - omega_l
-    sn0, cn0, dn0, ph0 = special.ellipj(u0, ms)
-    E0 = special.ellipeinc(ph0, ms)
-    num = hs * sn0 + cn0 * (dn0 * (E - E0 - m1s * omega_l) + ms * sn0 * cn0) / hs
-    den = np.sqrt(np.maximum(1.0 - (k * sn0) ** 2, 0.0))
+    # Closer than 1e-7 to straight the division by sin(psi_l/2) loses accuracy: use the limit.
+    c = _at_clamp(omega_l, psi_l, 1e-7)
+    hs = np.where(c.straight, 1.0, np.sin(0.5 * c.psi_r))
+    E0 = special.ellipeinc(c.am0, c.m)
+    num = hs * c.sn0 + c.cn0 * (c.dn0 * (special.ellipe(c.m) - E0 - c.m1 * c.omega_l) + c.m * c.sn0 * c.cn0) / hs
+    den = np.sqrt(np.maximum(1.0 - (c.k * c.sn0) ** 2, 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         slope = num / den
-    return np.where(straight, np.cosh(omega_l), slope)
+    return np.where(c.straight, np.cosh(c.omega_l), slope)
 
 
 def bending_energy(omega_l, psi_l):
