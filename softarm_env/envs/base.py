@@ -150,22 +150,37 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     if r <= 1.0:
         st = stable_branch_state(r, a)
         return float(st.x), float(st.y), 0
-    k0 = math.floor(a / TWO_PI + 0.5)
-    cands = (k0, k0 - 1, k0 + 1) if a - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
+
+    def primary(ak):
+        if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
+            return None
+        try:
+            st = stable_branch_state(r, ak)
+        except ValueError:  # past the fold of this branch
+            return None
+        return float(st.x), float(st.y)
+
+    return _select_branch(a, primary, tip_xy_over_l, prefer, accept)
+
+
+def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept):
+    """Pick the branch k (primary branch shifted by 2 pi k) the rod is on; see branch_prediction.
+
+    ``primary(alpha - 2 pi k)`` returns the tip (x, y) / l of branch k, or None where it does not
+    exist. Returns (x, y, k), or None if no candidate branch exists.
+    """
+    k0 = math.floor(alpha / TWO_PI + 0.5)
+    cands = (k0, k0 - 1, k0 + 1) if alpha - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
     if prefer is None and tip_xy_over_l is None:
         prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
     if prefer is not None:
         cands = (prefer,) + tuple(k for k in cands if k != prefer)
     best = None
     for k in cands:
-        ak = a - TWO_PI * k
-        if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
+        tip = primary(alpha - TWO_PI * k)
+        if tip is None:
             continue
-        try:
-            st = stable_branch_state(r, ak)
-        except ValueError:  # past the fold of branch k
-            continue
-        x, y = float(st.x), float(st.y)
+        x, y = tip
         if tip_xy_over_l is None:
             return x, y, k
         d = (x - tip_xy_over_l[0]) ** 2 + (y - tip_xy_over_l[1]) ** 2
@@ -173,7 +188,7 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
             return x, y, k
         if best is None or d < best[0]:
             best = (d, x, y, k)
-    return best[1], best[2], best[3]
+    return None if best is None else best[1:]
 
 
 def set_tip_mass(arm, mass):
@@ -243,29 +258,14 @@ class BranchTable:
             x, y = self._primary(a)
             return x, y, 0
         a_s = self.alpha_s
-        k0 = math.floor(a / TWO_PI + 0.5)
-        cands = (k0, k0 - 1, k0 + 1) if a - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
-        if prefer is None and tip_xy_over_l is None:
-            prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
-        if prefer is not None:
-            cands = (prefer,) + tuple(k for k in cands if k != prefer)
-        best = None
-        for k in cands:
-            ak = a - TWO_PI * k
-            if abs(ak) > a_s:
-                continue
-            x, y = self._primary(ak)
-            if tip_xy_over_l is None:
-                return x, y, k
-            d = (x - tip_xy_over_l[0]) ** 2 + (y - tip_xy_over_l[1]) ** 2
-            if k == prefer and d < accept * accept:
-                return x, y, k
-            if best is None or d < best[0]:
-                best = (d, x, y, k)
-        if best is None:  # alpha_s is exceeded by rounding only
+        found = _select_branch(
+            a, lambda ak: None if abs(ak) > a_s else self._primary(ak), tip_xy_over_l, prefer, accept
+        )
+        if found is None:  # alpha_s is exceeded by rounding only
+            k0 = math.floor(a / TWO_PI + 0.5)
             x, y = self._primary(math.copysign(a_s, a - TWO_PI * k0))
             return x, y, k0
-        return best[1], best[2], best[3]
+        return found
 
 
 _BRANCH_TABLES: dict = {}
