@@ -193,7 +193,10 @@ def rotate_clamp(
     arm.set_tip_damping_ratio(0.2 if damping is None else damping)
 
     dt = arm.timestep
-    n = int(math.ceil((alpha_end - alpha_start) / (omega * dt)))
+    # The clamp speed rises to omega with time constant T/2, so that the start does not kick the rod:
+    # target(t) = alpha_start + omega (t - tau (1 - exp(-t / tau))), which lags the ramp by tau.
+    tau = 0.5 * T
+    n = int(math.ceil((alpha_end - alpha_start) / (omega * dt))) + int(math.ceil(tau / dt))
     k = max(1, int(sample_every))
     n_rec = n // k + 1
     t = np.empty(n_rec)
@@ -206,16 +209,6 @@ def rotate_clamp(
     v_prev = arm.tip_velocity()
     j = 0
     t0 = arm.time
-    # The clamp speed rises to omega with time constant T/2, so that the start does not kick the rod:
-    # target(t) = alpha_start + omega (t - tau (1 - exp(-t / tau))).
-    tau = 0.5 * T
-    n += int(math.ceil(tau / dt))
-    n_rec = n // k + 1
-    t = np.empty(n_rec)
-    alpha = np.empty(n_rec)
-    tip = np.empty((n_rec, 2))
-    moment = np.empty(n_rec)
-    accel = np.empty(n_rec)
     for i in range(n + 1):
         s = arm.time - t0 + dt
         arm.set_clamp_target(alpha_start + omega * (s - tau * (1.0 - math.exp(-s / tau))))
