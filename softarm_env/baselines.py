@@ -49,35 +49,38 @@ class ElasticaCatapultPolicy:
     """Rotate at ``speed`` (fraction of the motor limit) past alpha_s, release at the best moment.
 
     After the snap (observation ``snap_margin`` < 0) the mass first swings backwards, then whips
-    forwards; once the ballistic landing prediction exceeds ``min_landing`` (in l), the mass is
-    released at the step where a quadratic extrapolation of the last three predictions says the
-    next one would be lower (the release acts on the state just observed). ``__call__(obs) ->
-    action`` for SoftArmCatapult-v0; stateful: call ``reset()`` at each episode start.
+    forwards; once the ballistic landing prediction exceeds ``min_landing`` (in l), the release is
+    commanded from the step at which a quadratic through the last three predictions puts their
+    maximum at most ``release_hold_steps - 1`` steps ahead (the env releases after that many
+    consecutive commands, acting on the state then observed), and held until the release.
+    ``__call__(obs) -> action`` for SoftArmCatapult-v0; stateful: call ``reset()`` at each
+    episode start.
     """
 
     def __init__(self, env, speed=1.0, min_landing=1.0):
         self._sl = env.unwrapped._obs_slices
+        self._lead = env.unwrapped._release_hold - 1
         self.speed = float(speed)
         self.min_landing = float(min_landing)
         self.reset()
 
     def reset(self):
         self._hist = []
-        self._released = False
+        self._commanding = False
 
     def __call__(self, obs):
         margin = float(obs[self._sl["snap_margin"]][0])
         land = float(obs[self._sl["landing_prediction"]][0])
-        release = -1.0
-        if not self._released and margin < 0.0:
+        if not self._commanding and margin < 0.0:
             h = self._hist
             h.append(land)
             if land > self.min_landing and len(h) >= 3:
                 d1, d0 = h[-1] - h[-2], h[-2] - h[-3]
-                if h[-1] + d1 + (d1 - d0) < h[-1] or d1 < 0.0:
-                    release = 1.0
-                    self._released = True
-        return np.array([self.speed, release], dtype=np.float32)
+                curvature = d1 - d0
+                # Steps from now to the vertex of the quadratic (the predicted maximum).
+                ahead = -d1 / curvature if curvature < 0.0 else math.inf
+                self._commanding = d1 < 0.0 or ahead <= self._lead + 0.5
+        return np.array([self.speed, 1.0 if self._commanding else -1.0], dtype=np.float32)
 
 
 def rigid_arm_throw(arm_length, max_clamp_speed, ground_depth=2.0, gravity=9.81, n=20001):
@@ -103,7 +106,8 @@ def evaluate(env, policy, episodes=5, seed=0):
     """Run ``policy`` for ``episodes`` seeded episodes; return a dict of the issue-6 metrics.
 
     Keys: episodes, mean_return, and per task mean_landing_distance (Catapult), success_rate and
-    mean_final_error (Reach, Sleeve), mean_length_error_vs_optimal (Reach in optimal mode).
+    mean_final_error (Reach, Sleeve), mean_length_error_vs_optimal and length_within_5_percent
+    (fraction of episodes ending with |l - l*| / l* <= 5 %; Reach in optimal mode).
     """
     returns, landing, success, final_err, len_err = [], [], [], [], []
     for k in range(int(episodes)):
@@ -133,6 +137,7 @@ def evaluate(env, policy, episodes=5, seed=0):
         out["mean_final_error"] = float(np.mean(final_err))
     if len_err:
         out["mean_length_error_vs_optimal"] = float(np.mean(len_err))
+        out["length_within_5_percent"] = float(np.mean(np.asarray(len_err) <= 0.05))
     return out
 
 

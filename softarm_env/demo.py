@@ -162,7 +162,18 @@ def _task_metrics(metrics, env_kwargs):
     out = dict(metrics)
     if env_kwargs.get("target_mode", "workspace") != "optimal":
         out.pop("mean_length_error_vs_optimal", None)
+        out.pop("length_within_5_percent", None)
     return out
+
+
+def evaluation_modes(agent: Agent):
+    """[(name, env kwargs)] the agent is evaluated in: its training env, except that an agent
+    trained on Reach's ``target_mode="mixed"`` is scored on workspace targets (success) and,
+    separately, on optimal-mode targets (its final length against l*)."""
+    kw = agent.env_kwargs
+    if agent.env_id.startswith("SoftArmReach") and kw.get("target_mode") == "mixed":
+        return [("workspace", {**kw, "target_mode": "workspace"}), ("optimal", {**kw, "target_mode": "optimal"})]
+    return [("training", dict(kw))]
 
 
 def evaluate_agent(agent: Agent, episodes=10, seed=1_000_000, with_baselines=True):
@@ -171,26 +182,39 @@ def evaluate_agent(agent: Agent, episodes=10, seed=1_000_000, with_baselines=Tru
     Seeds are ``seed + k``; the default base lies far from the training (0..) and EvalCallback
     (10000..) seeds, so the targets are held out. Returns the dict of the metrics JSON (issue 6
     keys: env_id, episodes, success_rate, mean_final_error, mean_length_error_vs_optimal,
-    mean_landing_distance, baselines).
+    mean_landing_distance, baselines). With two :func:`evaluation_modes`, the first gives the
+    top-level metrics, the second's are filed under ``"<name>_mode"`` (for the agent and each
+    baseline), and its length error against l* is also the top-level
+    ``mean_length_error_vs_optimal``.
     """
     from .baselines import evaluate
 
-    env = agent.make_env()
-    try:
-        out = {"env_id": agent.env_id, "algo": agent.algo, "seed": int(seed)}
-        out.update(_task_metrics(evaluate(env, agent, episodes=episodes, seed=seed), agent.env_kwargs))
-        out["episodes"] = int(episodes)
-        out["env_kwargs"] = agent.env_kwargs
-        if with_baselines:
-            base = {}
-            for name, policy in baseline_policies(env).items():
-                base[name] = _task_metrics(evaluate(env, policy, episodes=episodes, seed=seed), agent.env_kwargs)
-            rigid = rigid_arm_metrics(env)
-            if rigid is not None:
-                base["rigid_arm"] = rigid
-            out["baselines"] = base
-    finally:
-        env.close()
+    out = {"env_id": agent.env_id, "algo": agent.algo, "seed": int(seed)}
+    base = {}
+    for k, (mode, env_kwargs) in enumerate(evaluation_modes(agent)):
+        env = agent.make_env(**env_kwargs)
+        try:
+            metrics = {"agent": _task_metrics(evaluate(env, agent, episodes=episodes, seed=seed), env_kwargs)}
+            if with_baselines:
+                for name, policy in baseline_policies(env).items():
+                    metrics[name] = _task_metrics(evaluate(env, policy, episodes=episodes, seed=seed), env_kwargs)
+                rigid = rigid_arm_metrics(env)
+                if rigid is not None:
+                    metrics["rigid_arm"] = rigid
+        finally:
+            env.close()
+        for name, m in metrics.items():
+            target = out if name == "agent" else base.setdefault(name, {})
+            if k == 0:
+                target.update(m)
+            else:
+                target[f"{mode}_mode"] = m
+                if "mean_length_error_vs_optimal" in m:
+                    target["mean_length_error_vs_optimal"] = m["mean_length_error_vs_optimal"]
+    out["episodes"] = int(episodes)
+    out["env_kwargs"] = agent.env_kwargs
+    if with_baselines:
+        out["baselines"] = base
     return out
 
 

@@ -82,7 +82,7 @@ def test_make_with_module_prefix():
     env = gym.make("softarm_env:SoftArmCatapult-v0")
     obs, _ = env.reset(seed=0)
     assert obs.shape == env.observation_space.shape
-    assert env.spec.max_episode_steps == 200
+    assert env.spec.max_episode_steps == 300
     env.close()
 
 

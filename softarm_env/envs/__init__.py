@@ -13,7 +13,7 @@ __all__ = ["ENV_SPECS", "ENV_IDS", "register_envs"]
 #: id -> (entry point, max_episode_steps). The time limits are the documented episode ends.
 ENV_SPECS = {
     "SoftArmReach-v0": ("softarm_env.envs.reach:SoftArmReachEnv", 200),
-    "SoftArmCatapult-v0": ("softarm_env.envs.catapult:SoftArmCatapultEnv", 200),
+    "SoftArmCatapult-v0": ("softarm_env.envs.catapult:SoftArmCatapultEnv", 300),
     "SoftArmSleeve-v0": ("softarm_env.envs.sleeve:SoftArmSleeveEnv", 200),
 }
 ENV_IDS = tuple(ENV_SPECS)

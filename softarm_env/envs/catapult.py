@@ -33,14 +33,16 @@ _ENERGY_TABLE_POINTS = 41
 
 @lru_cache(maxsize=64)
 def _energy_table(load_ratio):
-    """Delta E(alpha) / E_R on a uniform grid of [2 pi - alpha_s, alpha_s] (eq. 5.12-5.16), P/Pcr > 1."""
+    """(Delta E(alpha) - min Delta E) / (E_R - min Delta E) on a uniform grid of the bistable range
+    [2 pi - alpha_s, alpha_s] (eq. 5.12-5.16; P/Pcr > 1): the stored-energy potential in [0, 1]."""
     from ..elastica import snap_angle
 
     a_s = snap_angle(load_ratio)
     grid = np.linspace(TWO_PI - a_s, a_s, _ENERGY_TABLE_POINTS)
     e_r = energy_release(load_ratio)
-    vals = np.array([energy_difference(load_ratio, float(a)) for a in grid]) / e_r
-    return grid, vals
+    vals = np.array([energy_difference(load_ratio, float(a)) for a in grid])
+    lo = float(vals.min())
+    return grid, (vals - lo) / (e_r - lo)
 
 
 class SoftArmCatapultEnv(SoftArmEnv):
@@ -65,10 +67,16 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | Num | Action          | Min | Max | Actuator    | Scaling (unit)                                   |
     |-----|-----------------|-----|-----|-------------|--------------------------------------------------|
     | 0   | clamp speed     | -1  | 1   | clamp_motor | velocity servo target a0 `max_clamp_speed` (rad/s) |
-    | 1   | release trigger | -1  | 1   | tip_weld    | releases the mass when a1 > `release_threshold` (irreversible) |
+    | 1   | release trigger | -1  | 1   | tip_weld    | releases the mass once a1 > `release_threshold` for `release_hold_steps` consecutive steps (irreversible) |
+
+    The release needs a sustained command because an irreversible one-step trigger is pulled
+    within a few steps by any stochastic policy that starts at zero mean (SAC, PPO): with the
+    defaults (a1 > 0.9 for 2 steps) a uniformly random a1 releases with probability 1/400 a step,
+    and SAC's initial policy (tanh of a unit normal) with about 1/200, while a policy that means
+    to throw loses one control step (20 ms) of reaction.
 
     ## Observation Space
-    `Box(-inf, inf, (15,), float32)`; `env.observation_structure` gives the slices in this order.
+    `Box(-inf, inf, (16,), float32)`; `env.observation_structure` gives the slices in this order.
     Lengths are divided by l, speeds by sqrt(g l).
 
     | Num   | Key                 | Observation                                                    | Unit |
@@ -83,6 +91,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | 12    | snap_margin         | (alpha_s - alpha) / pi, clipped to [-2, 2] (2 if P <= Pcr)     | -    |
     | 13    | load_ratio          | P / Pcr                                                        | -    |
     | 14    | landing_prediction  | x / l where the mass would land if released now (ballistic)    | -    |
+    | 15    | release_command     | consecutive steps with a1 > `release_threshold` / `release_hold_steps` (1 at the release) | - |
 
     ## Rewards
     reward = reward_distance + reward_landing_shaping + reward_snap_shaping + reward_energy_shaping
@@ -90,14 +99,17 @@ class SoftArmCatapultEnv(SoftArmEnv):
 
     - *reward_distance*: at the landing step only, `distance_weight` x_land / l, x_land the
       simulated landing abscissa (linear interpolation of the crossing of y = -`ground_depth` l).
-    - *reward_*_shaping*: potential-based, F = `shaping_gamma` Phi(s') - Phi(s), with Phi = 0 at a
-      terminal state (Ng et al. 1999: it does not change the optimal policy when `shaping_gamma`
-      equals the agent's discount). Potentials: landing `landing_shaping_weight` x_pred / l (the
-      ballistic landing point of the mass if released now); snap `-snap_shaping_weight`
-      max(alpha_s - alpha, 0) / pi before the release (0 after; off by default: the jump of this
-      potential at the release rewards early releases in the short run); energy `energy_shaping_weight`
-      Delta E(alpha) / E_R before the release (0 after), Delta E from ``energy_difference``
-      (alpha clipped to the bistable range [2 pi - alpha_s, alpha_s]).
+    - *reward_*_shaping*: potential-based, F = `shaping_gamma` Phi(s') - Phi(s), with Phi = 0 only
+      at a terminal state (Ng et al. 1999: it does not change the optimal policy when
+      `shaping_gamma` equals the agent's discount). Potentials, all in [0, weight] before the
+      release and frozen at their release values during the flight (so the release itself pays
+      nothing and holding on earns no survival bonus): landing `landing_shaping_weight`
+      max(x_pred, 0) / l (x_pred the ballistic landing point of the mass if released now; frozen
+      it is the landing point); snap `snap_shaping_weight` min(max(alpha, 0), alpha_s) / alpha_s,
+      the progress of the wind-up towards the snap angle (thesis ch. 4); energy
+      `energy_shaping_weight` (Delta E(alpha) - Delta E_min) / (E_R - Delta E_min) (eq. 5.12-5.16,
+      Delta E from ``energy_difference``, alpha clipped to the bistable range
+      [2 pi - alpha_s, alpha_s]: it rises to 1 at the snap, where the energy E_R is released).
     - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
 
     `info` (SI units unless "/ l"): every reward term; tip_position, tip_velocity, clamp_angle,
@@ -115,7 +127,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     ## Episode End
     Termination: the released mass reaches the ground plane, or the simulation diverges
     (`info["unstable"] = True`; the next reset recovers). Truncation: the time limit,
-    `max_episode_steps` = 200 at registration (4 s with the default 0.02 s control step).
+    `max_episode_steps` = 300 at registration (6 s with the default 0.02 s control step: the
+    wind-up to alpha_s = 1.35 pi at full speed takes 2.1 s, the flight ~0.6 s).
 
     ## Arguments
     | Parameter                | Type  | Default            | Unit  | Description |
@@ -125,14 +138,15 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `n_elements`             | int   | `12`               | -     | bending elements over l (static tip error vs the elastica: 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
     | `load_ratio_range`       | tuple | `(3.0, 3.0)`       | -     | P/Pcr sampled uniformly in this range at each reset, within (0, 25] |
     | `max_clamp_speed`        | float | `2.0`              | rad/s | motor speed limit of the clamp |
-    | `release_threshold`      | float | `0.0`              | -     | action[1] above it releases the mass |
+    | `release_threshold`      | float | `0.9`              | -     | action[1] above it commands the release |
+    | `release_hold_steps`     | int   | `2`                | -     | consecutive commanding steps that release the mass |
     | `ground_depth`           | float | `2.0`              | l     | ground plane at y = -ground_depth l (must exceed 1) |
     | `frame_skip`             | int   | `10`               | -     | physics steps per control step |
     | `timestep`               | float | `0.002`            | s     | physics step |
     | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
     | `landing_shaping_weight` | float | `1.0`              | -     | weight of the landing-prediction potential |
-    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential |
-    | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential |
+    | `snap_shaping_weight`    | float | `1.0`              | -     | weight of the snap-angle potential |
+    | `energy_shaping_weight`  | float | `1.0`              | -     | weight of the stored-energy potential |
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
@@ -160,14 +174,15 @@ class SoftArmCatapultEnv(SoftArmEnv):
         n_elements: int = 12,
         load_ratio_range: tuple = (3.0, 3.0),
         max_clamp_speed: float = 2.0,
-        release_threshold: float = 0.0,
+        release_threshold: float = 0.9,
+        release_hold_steps: int = 2,
         ground_depth: float = 2.0,
         frame_skip: int = 10,
         timestep: float = 0.002,
         distance_weight: float = 1.0,
         landing_shaping_weight: float = 1.0,
-        snap_shaping_weight: float = 0.0,
-        energy_shaping_weight: float = 0.0,
+        snap_shaping_weight: float = 1.0,
+        energy_shaping_weight: float = 1.0,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.001,
         reset_noise_scale: float = 0.05,
@@ -188,6 +203,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._load_ratio_range = (lo, hi)
         self._max_speed = check_number("max_clamp_speed", max_clamp_speed, 0.0, 100.0, low_open=True)
         self._release_threshold = check_number("release_threshold", release_threshold, -1.0, 1.0, high_open=True)
+        self._release_hold = check_int("release_hold_steps", release_hold_steps, 1, 1000)
         self._ground_depth = check_number("ground_depth", ground_depth, 1.0, 100.0, low_open=True)
         check_number("timestep", timestep, 0.0, 0.05, low_open=True)
         self._w_distance = check_number("distance_weight", distance_weight, 0.0)
@@ -218,6 +234,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._table = branch_table(r_mid)
         self._released = False
         self._landed = False
+        self._release_count = 0
         self._phi_parts = (0.0, 0.0, 0.0)
         self._prev_tip = np.zeros(2)
         self._pred = (0.0, -1.0, 0)
@@ -234,6 +251,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
                 "snap_margin": 1,
                 "load_ratio": 1,
                 "landing_prediction": 1,
+                "release_command": 1,
             },
             frame_skip=frame_skip,
             render_mode=render_mode,
@@ -280,6 +298,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self.arm.reset(alpha=alpha0)
         self._released = False
         self._landed = False
+        self._release_count = 0
         self._landing_x = 0.0
         self._prev_tip = self.arm.tip_position()
         self._pred = (0.0, -1.0, 0)
@@ -288,7 +307,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
 
     def _apply_action(self, a):
         self.arm.set_clamp_target(a[0] * self._max_speed)
-        if not self._released and a[1] > self._release_threshold:
+        if not self._released:
+            self._release_count = self._release_count + 1 if a[1] > self._release_threshold else 0
+        if not self._released and self._release_count >= self._release_hold:
             self.arm.release_tip()
             # Free flight exactly ballistic: drop the (Rayleigh) damping of the tip dofs.
             self.arm.model.dof_damping[self._tip_dofs] = 0.0
@@ -327,6 +348,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
                 margin,
                 self._load_ratio,
                 self._land_pred / ell,
+                self._release_count / self._release_hold,
             ],
             dtype=np.float32,
         )
@@ -356,17 +378,18 @@ class SoftArmCatapultEnv(SoftArmEnv):
         return reward, self._landed, info
 
     def _potential_parts(self):
-        """(landing, snap, energy) potentials; they sum to ``_potential()``."""
+        """(landing, snap, energy) shaping potentials, each in [0, its weight]; see the class docstring."""
         if self._landed:
             return (0.0, 0.0, 0.0)
-        landing = self._w_landing * self._land_pred / self._ell
+        if self._released:
+            return self._phi_parts
+        landing = self._w_landing * max(self._land_pred, 0.0) / self._ell
         snap = energy = 0.0
-        if not self._released:
-            if self._w_snap and math.isfinite(self._alpha_s):
-                snap = -self._w_snap * max(self._alpha_s - self._alpha, 0.0) / math.pi
-            if self._w_energy and self._load_ratio > 1.0:
-                grid, vals = _energy_table(round(self._load_ratio, 6))
-                energy = self._w_energy * float(np.interp(self._alpha, grid, vals))
+        if self._w_snap and math.isfinite(self._alpha_s):
+            snap = self._w_snap * min(max(self._alpha, 0.0), self._alpha_s) / self._alpha_s
+        if self._w_energy and self._load_ratio > 1.0:
+            grid, vals = _energy_table(round(self._load_ratio, 6))
+            energy = self._w_energy * float(np.interp(self._alpha, grid, vals))
         return (landing, snap, energy)
 
     def _info(self):

@@ -26,7 +26,7 @@ from .base import (
 
 __all__ = ["SoftArmReachEnv", "optimal_arm_table"]
 
-TARGET_MODES = ("workspace", "optimal")
+TARGET_MODES = ("workspace", "optimal", "mixed")
 _N_OPTIMAL_NODES = 11
 
 
@@ -60,7 +60,9 @@ class SoftArmReachEnv(SoftArmEnv):
     and hold it there. Targets are sampled where a stable equilibrium with an allowed length puts
     the tip (`target_mode="workspace"`), or near the largest radial reach r_max(phi) of their
     direction, reachable only with lengths near the optimum of eq. (5.9) (`target_mode="optimal"`:
-    reaching at optimal arm lengths; `info` gives the analytical optimum (alpha*, l*)). Lengths with
+    reaching at optimal arm lengths; `info` gives the analytical optimum (alpha*, l*)), or from
+    either distribution with equal probability (`target_mode="mixed"`, to train one agent for
+    both). Lengths with
     P > Pcr can snap back when alpha passes alpha_s(P/Pcr): this is simulated, not forbidden.
 
     Frames: x horizontal, y up, origin at the clamp (sleeve exit); alpha from the downward
@@ -93,14 +95,18 @@ class SoftArmReachEnv(SoftArmEnv):
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
 
     ## Rewards
-    reward = reward_distance + reward_shaping + reward_ctrl + reward_success (all in `info`;
-    their sum is the reward exactly).
+    reward = reward_distance + reward_shaping + reward_proximity + reward_ctrl + reward_success
+    (all in `info`; their sum is the reward exactly).
 
     - *reward_distance*: `-distance_weight` |tip - target| / L.
     - *reward_shaping*: potential-based, `shaping_weight` (`shaping_gamma` Phi(s') - Phi(s)) with
       Phi = -|elastica tip(alpha, l) - target| / L (the analytical prediction at the current clamp
       angle and length) and Phi = 0 at a terminal state; it leaves the optimal policy unchanged
       when `shaping_gamma` equals the agent's discount (Ng et al. 1999).
+    - *reward_proximity*: potential-based in the same way, `proximity_weight` (`shaping_gamma`
+      Psi(s') - Psi(s)) with Psi = exp(-|tip - target| / `proximity_scale`) (0 at a terminal
+      state): a slope that steepens near the target, where -|tip - target| / L alone is too flat
+      to ask for the centimetre the success needs.
     - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
     - *reward_success*: `success_bonus` at every step that meets the success condition (once, if
       `terminate_on_success`).
@@ -121,7 +127,8 @@ class SoftArmReachEnv(SoftArmEnv):
     U(`length_range`). Target: workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi,
     min(0.95 alpha_s(l_t), pi)), side ~ U{-1, +1}; the target is the stable elastica tip at
     (side alpha_t, l_t). Optimal mode: phi ~ U(`optimal_phi_range`), side ~ U{-1, +1}; the target
-    is (1 - `optimal_margin`) r_max(phi) in direction side phi.
+    is (1 - `optimal_margin`) r_max(phi) in direction side phi. Mixed mode: either, with
+    probability 1/2 each.
 
     ## Episode End
     Termination: success (if `terminate_on_success`), or divergence (`info["unstable"]`).
@@ -135,7 +142,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error vs the elastica: 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
     | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
-    | `target_mode`          | str   | `"workspace"`                            | -     | "workspace" or "optimal" |
+    | `target_mode`          | str   | `"workspace"`                            | -     | "workspace", "optimal" or "mixed" |
     | `optimal_phi_range`    | tuple | `(0.7853981633974483, 2.356194490192345)` | rad  | target directions in optimal mode, within [pi/4, 0.79 pi] |
     | `optimal_margin`       | float | `0.02`                                   | -     | target radius = (1 - margin) r_max(phi) |
     | `success_tolerance`    | float | `0.01`                                   | m     | distance for success |
@@ -148,6 +155,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | `timestep`             | float | `0.002`                                  | s     | physics step |
     | `distance_weight`      | float | `1.0`                                    | -     | weight of the distance term |
     | `shaping_weight`       | float | `1.0`                                    | -     | weight of the elastica shaping |
+    | `proximity_weight`     | float | `5.0`                                    | -     | weight of the proximity shaping |
+    | `proximity_scale`      | float | `0.02`                                   | m     | length scale of the proximity potential |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -162,7 +171,7 @@ class SoftArmReachEnv(SoftArmEnv):
       step, 20 ms control step).
     """
 
-    _reward_keys = ("reward_distance", "reward_shaping", "reward_ctrl", "reward_success")
+    _reward_keys = ("reward_distance", "reward_shaping", "reward_proximity", "reward_ctrl", "reward_success")
 
     def __init__(
         self,
@@ -184,6 +193,8 @@ class SoftArmReachEnv(SoftArmEnv):
         timestep: float = 0.002,
         distance_weight: float = 1.0,
         shaping_weight: float = 1.0,
+        proximity_weight: float = 5.0,
+        proximity_scale: float = 0.02,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -218,6 +229,8 @@ class SoftArmReachEnv(SoftArmEnv):
         check_number("timestep", timestep, 0.0, 0.05, low_open=True)
         self._w_dist = check_number("distance_weight", distance_weight, 0.0)
         self._w_shape = check_number("shaping_weight", shaping_weight, 0.0)
+        self._w_prox = check_number("proximity_weight", proximity_weight, 0.0)
+        self._prox_scale = check_number("proximity_scale", proximity_scale, 0.0, low_open=True)
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -248,7 +261,7 @@ class SoftArmReachEnv(SoftArmEnv):
             rod_length=l_max + 2.0 * h,
             timestep=timestep,
         )
-        if self._mode == "optimal":
+        if self._mode != "workspace":
             lengths, _, _ = optimal_arm_table(*self._phi_range)
             need = [float(lengths(p)) * self._load_length for p in np.linspace(*self._phi_range, 33)]
             if min(need) < l_min or max(need) > l_max:
@@ -268,6 +281,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._target = np.zeros(2)
         self._opt = (0.0, l_mid)
         self._phi = 0.0
+        self._psi = 0.0
         self._init_base(
             n_actions=2,
             obs_structure={
@@ -313,7 +327,10 @@ class SoftArmReachEnv(SoftArmEnv):
         rng = self.np_random
         l_min, l_max = self._length_range
         side = 1.0 if rng.uniform() < 0.5 else -1.0  # side ~ U{-1, +1}
-        if self._mode == "workspace":
+        mode = self._mode
+        if mode == "mixed":
+            mode = "workspace" if rng.uniform() < 0.5 else "optimal"  # U{workspace, optimal}
+        if mode == "workspace":
             ell = float(rng.uniform(l_min, l_max))  # l_t ~ U(length_range)
             r = self.load_ratio_at(ell)
             a_hi = min(0.95 * self._snap_angle(r), math.pi)
@@ -339,6 +356,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._branch = 0
         self._update_features()
         self._phi = self._potential()
+        self._psi = self._proximity()
 
     def _apply_action(self, a):
         self.arm.set_clamp_target(a[0] * self._w_speed)
@@ -366,6 +384,9 @@ class SoftArmReachEnv(SoftArmEnv):
 
     def _potential(self):
         return -float(np.hypot(*(self._pred - self._target))) / self._ell_ref
+
+    def _proximity(self):
+        return math.exp(-self._dist / self._prox_scale)
 
     def _observe(self):
         L = self._ell_ref
@@ -397,13 +418,16 @@ class SoftArmReachEnv(SoftArmEnv):
         success = self._dist < self._tol and speed < self._v_tol
         terminated = success and self._terminate_on_success
         phi_new = 0.0 if terminated else self._potential()
+        psi_new = 0.0 if terminated else self._proximity()
         terms = {
             "reward_distance": -self._w_dist * self._dist / self._ell_ref,
             "reward_shaping": self._w_shape * (self._gamma * phi_new - self._phi),
+            "reward_proximity": self._w_prox * (self._gamma * psi_new - self._psi),
             "reward_ctrl": -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
             "reward_success": self._bonus if success else 0.0,
         }
         self._phi = phi_new
+        self._psi = psi_new
         self._success = success
         reward = 0.0
         for v in terms.values():

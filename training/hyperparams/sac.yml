@@ -11,58 +11,57 @@
 # the potential-based shaping stays policy invariant).
 
 SoftArmCatapult-v0:
-  n_timesteps: 150000
+  n_timesteps: 1000000
   policy: MlpPolicy
-  # Exploration is the hard part: a random clamp speed is a random walk that never reaches
-  # alpha_s (1.35 pi at P/Pcr = 3, ~106 steps at full speed) within the 200-step limit, and a
-  # first run with only the default landing shaping (40k steps) learned to hold the mass but never
-  # rotated through the snap. The env's own potential-based shaping from the analysis (snap angle
-  # and stored energy) gives the rotation an immediate signal; 5-step returns carry the landing
-  # reward back to the release decision.
-  # The release is irreversible and fires at action[1] > release_threshold: with the default 0,
-  # SAC's high-entropy start releases within ~15 steps in every episode (second run, 15k steps:
-  # 1000 episodes, mean length 15, none past the snap). With 0.99 (third run, 50k steps) the
-  # agent stopped releasing altogether: the snap potential is <= 0, and with shaping_gamma < 1 a
-  # constant negative potential pays (1 - gamma) |Phi| a step for merely holding on, a survival
-  # bonus the time limit makes real; the deterministic policy sat still and never threw.
-  # Hence release_threshold 0.9 (accidental releases ~7 % a step at the start, and the policy
-  # can still reach the trigger) and shaping_gamma 1 (pure differences, no survival bonus; the
-  # residual (1 - gamma) bias favours states of high potential, i.e. near the snap).
-  env_kwargs: {snap_shaping_weight: 1.0, energy_shaping_weight: 0.5, release_threshold: 0.9, shaping_gamma: 1.0}
+  # Session 2 (env changed after session 1's four failed runs, see training/RESULTS.md): the
+  # release needs a1 > 0.9 on two consecutive steps (accidental releases ~1/200 a step at SAC's
+  # start instead of ~1/2), the shaping potentials are non-negative and frozen after the release
+  # (no release bonus, no survival bonus), and episodes have 300 steps. The env defaults are the
+  # training reward (landing + snap + energy shaping, weight 1 each), so no env_kwargs.
+  # 5-step returns carry the landing reward (~30 steps after the release) back faster.
   n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
-  buffer_size: 200000
+  buffer_size: 300000
   batch_size: 256
-  learning_starts: 2000
+  learning_starts: 5000
   gamma: 0.99
   tau: 0.005
-  train_freq: 4
+  # One update per env step: on an idle core a SAC update costs a few ms, so the 1:4 ratio that
+  # session 1's loaded machine forced is no longer needed.
+  train_freq: 1
   gradient_steps: 1
   policy_kwargs: {net_arch: [128, 128]}
   eval_freq: 10000
   eval_episodes: 10
 
 SoftArmReach-v0:
-  n_timesteps: 200000
+  n_timesteps: 1000000
   policy: MlpPolicy
+  # One agent for both target distributions: trained on target_mode=mixed, evaluated on
+  # workspace targets (success) and on optimal-mode targets (final length vs l*).
+  env_kwargs: {target_mode: mixed}
   # 3-step returns carry the success bonus (+10, terminal) back faster than 1-step TD; a first
   # 1-step run reached a mean evaluation distance of only ~0.25 L after 40k steps (25 min).
   n_steps: 3
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
-  buffer_size: 200000
+  buffer_size: 300000
   batch_size: 256
   learning_starts: 2000
   gamma: 0.99
   tau: 0.005
-  train_freq: 4
+  train_freq: 1
   gradient_steps: 1
+  # Success needs |tip - target| < 1 cm and a tip speed < 5 cm/s; session 1's run with SAC's
+  # default target entropy (-dim A = -2) settled at ~5 cm. A lower target entropy lets the
+  # training policy become precise enough to meet the success condition it is rewarded for.
+  target_entropy: -4.0
   policy_kwargs: {net_arch: [128, 128]}
   eval_freq: 10000
-  # 200-step episodes: 5 evaluation episodes keep the EvalCallback at ~10 % of the hour.
-  eval_episodes: 5
+  # 200-step episodes: 10 evaluation episodes keep the EvalCallback at a few % of the hour.
+  eval_episodes: 10
 
 SoftArmSleeve-v0:
   # Not tuned (one run, 15 min, held 93 % of 100 held-out episodes): the settings of Reach
