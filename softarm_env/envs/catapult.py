@@ -101,8 +101,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
       simulated landing abscissa (linear interpolation of the crossing of y = -`ground_depth` l).
     - *reward_*_shaping*: potential-based, F = `shaping_gamma` Phi(s') - Phi(s), with Phi = 0 only
       at a terminal state (Ng et al. 1999: it does not change the optimal policy when
-      `shaping_gamma` equals the agent's discount). Potentials, all in [0, weight] before the
-      release and frozen at their release values during the flight (so the release itself pays
+      `shaping_gamma` equals the agent's discount). Potentials, all non-negative (snap and
+      energy at most their weight) before the release and frozen at their release values
+      during the flight (so the release itself pays
       nothing and holding on earns no survival bonus): landing `landing_shaping_weight`
       max(x_pred, 0) / l (x_pred the ballistic landing point of the mass if released now; frozen
       it is the landing point); snap `snap_shaping_weight` min(max(alpha, 0), alpha_s) / alpha_s,
@@ -378,7 +379,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         return reward, self._landed, info
 
     def _potential_parts(self):
-        """(landing, snap, energy) shaping potentials, each in [0, its weight]; see the class docstring."""
+        """(landing, snap, energy) shaping potentials, all >= 0; see the class docstring."""
         if self._landed:
             return (0.0, 0.0, 0.0)
         if self._released:

@@ -1,0 +1,127 @@
+"""Task design of the Catapult and Reach envs: release mechanism, shaping potentials, target modes."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import softarm_env  # noqa: F401  (registers the ids)
+from softarm_env.baselines import ElasticaCatapultPolicy
+from softarm_env.envs.catapult import _energy_table
+
+HOLD = np.array([1.0, -1.0], np.float32)
+PULL = np.array([1.0, 1.0], np.float32)
+
+
+def _release_command(env, obs):
+    return float(obs[env.unwrapped._obs_slices["release_command"]][0])
+
+
+def test_catapult_release_needs_sustained_command():
+    env = gym.make("SoftArmCatapult-v0", reset_noise_scale=0.0, release_hold_steps=3)
+    obs, _ = env.reset(seed=0)
+    assert _release_command(env, obs) == 0.0
+    # Two commanding steps, one pause: the count restarts, nothing is released.
+    for a, count in [(PULL, 1), (PULL, 2), (HOLD, 0), (PULL, 1), (PULL, 2)]:
+        obs, _, _, _, info = env.step(a)
+        assert _release_command(env, obs) == pytest.approx(count / 3)
+        assert not info["released"]
+    obs, _, _, _, info = env.step(PULL)
+    assert info["released"] and _release_command(env, obs) == 1.0
+    # Irreversible: the command no longer matters.
+    obs, _, _, _, info = env.step(HOLD)
+    assert info["released"] and _release_command(env, obs) == 1.0
+    env.close()
+
+
+def test_catapult_shaping_is_potential_based_over_a_throw():
+    """Potentials >= 0 (snap, energy <= their weights) while attached, frozen in flight, 0 at the landing; the discounted
+    shaping of a whole episode telescopes to -Phi(s0) (Ng et al. 1999)."""
+    gamma = 0.99
+    env = gym.make("SoftArmCatapult-v0", shaping_gamma=gamma)
+    u = env.unwrapped
+    policy = ElasticaCatapultPolicy(env)
+    obs, _ = env.reset(seed=3)
+    phi0 = sum(u._phi_parts)
+    weights = (u._w_landing, u._w_snap, u._w_energy)
+    discounted, t, frozen, done = 0.0, 0, None, False
+    while not done:
+        obs, r, term, trunc, info = env.step(policy(obs))
+        done = term or trunc
+        shaping = info["reward_landing_shaping"] + info["reward_snap_shaping"] + info["reward_energy_shaping"]
+        discounted += gamma**t * shaping
+        t += 1
+        parts = u._phi_parts
+        if info["landed"]:
+            assert parts == (0.0, 0.0, 0.0)
+            # The landing step pays -Phi(frozen): the release itself was not rewarded.
+            assert shaping == pytest.approx(-sum(frozen))
+        elif info["released"]:
+            frozen = frozen or parts
+            assert parts == frozen
+        else:
+            assert parts[0] >= 0.0 and all(0.0 <= p <= w + 1e-12 for p, w in zip(parts[1:], weights[1:]))
+    assert info["landed"] and info["landing_distance"] > 2.0
+    assert discounted == pytest.approx(-phi0, abs=1e-9)
+    env.close()
+
+
+@pytest.mark.parametrize("load_ratio", [1.5, 3.0, 8.0])
+def test_catapult_energy_potential_spans_the_bistable_range(load_ratio):
+    from softarm_env.elastica import snap_angle
+
+    grid, vals = _energy_table(load_ratio)
+    a_s = snap_angle(load_ratio)
+    assert grid[0] == pytest.approx(2 * math.pi - a_s) and grid[-1] == pytest.approx(a_s)
+    # Delta E is antisymmetric about the Maxwell line alpha = pi: -E_R .. 0 .. E_R.
+    assert vals[0] == pytest.approx(0.0, abs=1e-9) and vals[-1] == pytest.approx(1.0, abs=1e-9)
+    assert vals[len(vals) // 2] == pytest.approx(0.5, abs=1e-6)
+    assert np.all(np.diff(vals) > 0)
+
+
+def test_reach_mixed_mode_draws_both_target_kinds():
+    from softarm_env.envs.reach import optimal_arm_table
+
+    env = gym.make("SoftArmReach-v0", target_mode="mixed")
+    u = env.unwrapped
+    _, radii, _ = optimal_arm_table(*u._phi_range)
+    kinds = []
+    for seed in range(40):
+        _, info = env.reset(seed=seed)
+        x, y = info["target"]
+        phi = math.atan2(abs(x), -y)
+        on_rim = u._phi_range[0] <= phi <= u._phi_range[1] and math.isclose(
+            math.hypot(x, y), (1 - u._margin) * float(radii(phi)) * u._load_length, rel_tol=1e-9
+        )
+        kinds.append(on_rim)
+    assert 8 < sum(kinds) < 32  # ~Binomial(40, 1/2)
+    env.close()
+
+
+def test_reach_proximity_term_is_potential_difference():
+    gamma, scale, weight = 0.97, 0.03, 2.0
+    env = gym.make("SoftArmReach-v0", shaping_gamma=gamma, proximity_scale=scale, proximity_weight=weight)
+    _, info = env.reset(seed=5)
+    d_prev = info["distance"]
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+        psi_new = 0.0 if term else math.exp(-info["distance"] / scale)
+        assert info["reward_proximity"] == pytest.approx(weight * (gamma * psi_new - math.exp(-d_prev / scale)), abs=1e-12)
+        d_prev = info["distance"]
+        if term or trunc:
+            break
+    env.close()
+
+
+def test_mixed_reach_agent_is_evaluated_in_both_modes():
+    from softarm_env.demo import Agent, evaluation_modes
+
+    mixed = Agent("SoftArmReach-v0", "sac", {"target_mode": "mixed", "n_elements": 8}, None, None, None)
+    assert evaluation_modes(mixed) == [
+        ("workspace", {"target_mode": "workspace", "n_elements": 8}),
+        ("optimal", {"target_mode": "optimal", "n_elements": 8}),
+    ]
+    plain = Agent("SoftArmCatapult-v0", "sac", {}, None, None, None)
+    assert evaluation_modes(plain) == [("training", {})]
