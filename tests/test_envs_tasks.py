@@ -100,16 +100,22 @@ def test_reach_mixed_mode_draws_both_target_kinds():
 
 
 def test_reach_proximity_term_is_potential_difference():
-    gamma, scale, weight = 0.97, 0.03, 2.0
-    env = gym.make("SoftArmReach-v0", shaping_gamma=gamma, proximity_scale=scale, proximity_weight=weight)
+    gamma, scale, v_scale, weight = 0.97, 0.03, 0.2, 2.0
+    env = gym.make(
+        "SoftArmReach-v0", shaping_gamma=gamma, proximity_scale=scale, proximity_speed_scale=v_scale, proximity_weight=weight
+    )
+
+    def psi(info):
+        return math.exp(-info["distance"] / scale - math.hypot(*info["tip_velocity"]) / v_scale)
+
     _, info = env.reset(seed=5)
-    d_prev = info["distance"]
+    psi_prev = psi(info)
     rng = np.random.default_rng(0)
     for _ in range(30):
         _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
-        psi_new = 0.0 if term else math.exp(-info["distance"] / scale)
-        assert info["reward_proximity"] == pytest.approx(weight * (gamma * psi_new - math.exp(-d_prev / scale)), abs=1e-12)
-        d_prev = info["distance"]
+        psi_new = 0.0 if term else psi(info)
+        assert info["reward_proximity"] == pytest.approx(weight * (gamma * psi_new - psi_prev), abs=1e-12)
+        psi_prev = psi_new
         if term or trunc:
             break
     env.close()

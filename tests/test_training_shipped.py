@@ -42,8 +42,12 @@ def test_shipped_agent_reproduces_its_eval_json(env_id):
     agent = load_agent(folder)
     got = evaluate_agent(agent, episodes=check["episodes"], seed=stored["seed"], with_baselines=False)
     assert got["episodes"] == check["episodes"]
-    if "success_rate" in check:
-        assert got["success_rate"] == check["success_rate"]
-    for key in ("mean_return", "mean_final_error", "mean_landing_distance", "mean_length_error_vs_optimal"):
-        if key in check:
-            assert got[key] == pytest.approx(check[key], rel=1e-4, abs=1e-9), key
+    # A Reach agent trained on mixed targets is also scored in the optimal-length mode.
+    modes = [k for k in check if k.endswith("_mode")]
+    assert sorted(modes) == sorted(k for k in got if k.endswith("_mode"))
+    for want, have in [(check, got)] + [(check[m], got[m]) for m in modes]:
+        if "success_rate" in want:
+            assert have["success_rate"] == want["success_rate"]
+        for key in ("mean_return", "mean_final_error", "mean_landing_distance", "mean_length_error_vs_optimal"):
+            if key in want:
+                assert have[key] == pytest.approx(want[key], rel=1e-4, abs=1e-9), key

@@ -19,7 +19,12 @@ For each registered id (``softarm_env.envs.ENV_IDS``):
   (sync, 2), (async, 1), (async, 2), throughput in env steps/s summed over the sub-envs;
   ``async_scaling_2`` = async with 2 workers over one plain env (sync, 1) (geometric mean over
   the ids). ``machine_parallelism_2`` puts it in context: what 2 busy processes get over 1 at
-  that moment on this machine (2 when idle; other users' processes lower it).
+  that moment on this machine (2 when idle; other users' processes lower it), and
+  ``physics_parallelism_2`` {id: float} what 2 processes of the env's raw physics get over 1
+  (MuJoCo shares the memory system, and on a virtual machine two virtual cores can be one
+  physical core: this is the real ceiling). The configurations are timed in interleaved rounds
+  (median), and each reports ``worker_step_ms`` / ``worker_step_cpu_ms`` (``env.step`` inside
+  its process) and ``ipc_ms`` (the rest of a vector step).
 """
 
 from __future__ import annotations
@@ -34,7 +39,17 @@ import numpy as np
 
 from .timing import load_average
 
-__all__ = ["machine_parallelism", "env_ids", "random_actions", "env_throughput", "step_overhead", "elastica_timer", "vector_scaling", "measure_envs"]
+__all__ = [
+    "machine_parallelism",
+    "physics_parallelism",
+    "env_ids",
+    "random_actions",
+    "env_throughput",
+    "step_overhead",
+    "elastica_timer",
+    "vector_scaling",
+    "measure_envs",
+]
 
 
 def _spin(seconds):
@@ -231,25 +246,133 @@ def step_overhead(env_id, n_steps=200, seed=0):
     )
 
 
-def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2))):
-    """Env steps/s (summed over sub-envs) of gym.make_vec for each (mode, num_envs); process start-up excluded."""
+def _step_clock(env):
+    """Wrap ``env`` so that ``step`` accumulates its wall and thread-CPU time; ``step_clock()`` returns (n, wall, cpu)."""
     import gymnasium as gym
 
-    out = {}
-    for mode, k in configs:
-        venv = gym.make_vec(env_id, num_envs=k, vectorization_mode=mode)
-        rng = np.random.default_rng(seed)
-        acts = random_actions(env_id, venv.single_action_space, rng, n_steps * k).reshape((n_steps, k) + venv.single_action_space.shape)
-        venv.reset(seed=seed)
-        for a in acts[:5]:  # warm-up: first steps, lazy tables in the workers
-            venv.step(a)
+    class StepClock(gym.Wrapper):
+        def __init__(self, inner):
+            super().__init__(inner)
+            self._clock = [0, 0.0, 0.0]
+
+        def step(self, action):
+            w0, c0 = time.perf_counter(), time.thread_time()
+            out = self.env.step(action)
+            c = self._clock
+            c[0] += 1
+            c[1] += time.perf_counter() - w0
+            c[2] += time.thread_time() - c0
+            return out
+
+        def step_clock(self, reset=False):
+            out = tuple(self._clock)
+            if reset:
+                self._clock = [0, 0.0, 0.0]
+            return out
+
+    return StepClock(env)
+
+
+def _physics_loop(args):
+    """Raw ``mj_step(nstep=frame_skip)`` calls of ``env_id``'s model for ``seconds`` of wall time; returns env steps done."""
+    env_id, seconds, start = args
+    import gymnasium as gym
+    import mujoco
+
+    import softarm_env  # noqa: F401  (registration in a spawned process)
+
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=0)
+    m, d, fs = env.model, env.data, env.frame_skip
+    state = env.arm.save_state()
+    while time.time() < start:  # both processes start together
+        pass
+    end = time.perf_counter() + seconds
+    n = 0
+    while time.perf_counter() < end:
+        mujoco.mj_step(m, d, nstep=fs)
+        n += 1
+        if n % 50 == 0:
+            env.arm.restore_state(state)  # stay near a typical state
+    env.close()
+    return n
+
+
+def physics_parallelism(env_id, seconds=1.0):
+    """Raw-physics work of ``env_id`` done by 2 concurrent processes over 1: the ceiling of its async scaling.
+
+    :func:`machine_parallelism` spins a Python loop, which fits in the core's private caches;
+    MuJoCo steps share the memory system (and, on a virtual machine, possibly one physical core
+    between two virtual ones), so 2 processes of physics can get less than 2x even on an idle
+    machine. No vectorised env of ``env_id`` can scale better than this figure.
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        pool.map(_physics_loop, [(env_id, 0.05, 0.0)] * 2)  # imports and model build out of the measurement
+        one = pool.map(_physics_loop, [(env_id, seconds, time.time() + 0.2)])[0]
+        two = sum(pool.map(_physics_loop, [(env_id, seconds, time.time() + 0.2)] * 2))
+    return two / one
+
+
+def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2)), rounds=3):
+    """Env steps/s (summed over sub-envs) of ``gym.make_vec`` for each (mode, num_envs).
+
+    All the vector envs are built first (process start-up excluded), then timed in ``rounds``
+    interleaved blocks of ``n_steps / rounds`` steps each, so that a change of machine load hits
+    every configuration alike; ``steps_per_s`` is the median over the rounds. Each sub-env is
+    wrapped by a clock, so the result also says where the time goes: ``worker_step_ms`` (wall)
+    and ``worker_step_cpu_ms`` (thread CPU) of one ``env.step`` inside its process, and
+    ``ipc_ms``, the rest of a vector step (pipes, pickling, waking the processes, batching).
+    """
+    import gymnasium as gym
+
+    venvs = {}
+    acts = {}
+    per_round = max(1, n_steps // rounds)
+    try:
+        for mode, k in configs:
+            venv = gym.make_vec(env_id, num_envs=k, vectorization_mode=mode, wrappers=[_step_clock])
+            rng = np.random.default_rng(seed)
+            shape = venv.single_action_space.shape
+            acts[(mode, k)] = random_actions(env_id, venv.single_action_space, rng, per_round * rounds * k).reshape(
+                (rounds, per_round, k) + shape
+            )
+            venv.reset(seed=seed)
+            for a in acts[(mode, k)][0, :5]:  # warm-up: first steps, lazy tables in the workers
+                venv.step(a)
+            venvs[(mode, k)] = venv
         load0 = load_average()
-        t0 = time.perf_counter()
-        for a in acts:
-            venv.step(a)
-        dt = time.perf_counter() - t0
-        venv.close()
-        out[f"{mode}_{k}"] = dict(steps_per_s=n_steps * k / dt, load_average=max(load0, load_average()))
+        rates = {key: [] for key in venvs}
+        clocks = {key: np.zeros(3) for key in venvs}
+        for r in range(rounds):
+            for key, venv in venvs.items():
+                venv.call("step_clock", True)
+                t0 = time.perf_counter()
+                for a in acts[key][r]:
+                    venv.step(a)
+                dt = time.perf_counter() - t0
+                rates[key].append(per_round * key[1] / dt)
+                clocks[key] += np.sum(np.array(venv.call("step_clock")), axis=0)
+        load1 = load_average()
+    finally:
+        for venv in venvs.values():
+            venv.close()
+    out = {}
+    for (mode, k), r in rates.items():
+        n_env_steps, wall, cpu = (float(x) for x in clocks[(mode, k)])
+        vec_step = float(np.median([k / x for x in r]))  # seconds per vector step
+        worker = wall / max(n_env_steps, 1)
+        out[f"{mode}_{k}"] = dict(
+            steps_per_s=float(np.median(r)),
+            steps_per_s_rounds=[float(x) for x in r],
+            worker_step_ms=1e3 * worker,
+            worker_step_cpu_ms=1e3 * cpu / max(n_env_steps, 1),
+            # sync: the sub-envs step one after the other; async: side by side
+            ipc_ms=1e3 * (vec_step - (k * worker if mode == "sync" else worker)),
+            load_average=max(load0, load1),
+        )
     return out
 
 
@@ -270,10 +393,16 @@ def measure_envs(quick=False, progress=print):
                 f"elastica {ov['elastica_us']:.0f} us ({100 * ov['elastica_fraction']:.2f} %)"
             )
     scaling_ids = ids[:1] if quick else ids
+    physics_par = {}
     for env_id in scaling_ids:
-        vector[env_id] = vector_scaling(env_id, n_steps=15 if quick else 150)
+        vector[env_id] = vector_scaling(env_id, n_steps=15 if quick else 300, rounds=1 if quick else 3)
+        physics_par[env_id] = physics_parallelism(env_id, 0.3 if quick else 1.5)
         if progress:
-            progress("  " + env_id + " vector: " + ", ".join(f"{k} {v['steps_per_s']:.0f}/s" for k, v in vector[env_id].items()))
+            progress(
+                "  " + env_id + " vector: "
+                + ", ".join(f"{k} {v['steps_per_s']:.0f}/s (ipc {v['ipc_ms']:.2f} ms)" for k, v in vector[env_id].items())
+                + f"; 2 processes of its raw physics: {physics_par[env_id]:.2f}x"
+            )
     ratios = [v["async_2"]["steps_per_s"] / v["sync_1"]["steps_per_s"] for v in vector.values()]
     scaling = float(math.exp(np.mean(np.log(ratios))))
     parallelism = machine_parallelism(0.5 if quick else 2.0)
@@ -288,4 +417,5 @@ def measure_envs(quick=False, progress=print):
         async_scaling_2=scaling,
         async_scaling_2_per_env={k: r for k, r in zip(vector, ratios)},
         machine_parallelism_2=parallelism,
+        physics_parallelism_2=physics_par,
     )

@@ -68,10 +68,17 @@ def format_table(result):
         )
     for env_id, v in result.get("vector", {}).items():
         lines.append(f"  {env_id} vectorised: " + ", ".join(f"{k} {d['steps_per_s']:.0f}/s" for k, d in v.items()))
+        if all("ipc_ms" in d for d in v.values()):
+            lines.append(
+                "    env.step in its process (ms wall/CPU) and the rest of a vector step (ms): "
+                + ", ".join(f"{k} {d['worker_step_ms']:.2f}/{d['worker_step_cpu_ms']:.2f} + {d['ipc_ms']:.2f}" for k, d in v.items())
+            )
     if "async_scaling_2" in result:
         lines.append(f"  async scaling, 2 workers over 1 env: {result['async_scaling_2']:.2f}x")
     if "machine_parallelism_2" in result:
         lines.append(f"  machine parallelism at the time (2 busy processes over 1): {result['machine_parallelism_2']:.2f}x")
+    for env_id, x in result.get("physics_parallelism_2", {}).items():
+        lines.append(f"  {env_id}: 2 processes of its raw physics over 1 (the ceiling of its scaling): {x:.2f}x")
     for note in result.get("env_notes", []):
         lines.append(f"  note: {note}")
     b = result.get("batch")

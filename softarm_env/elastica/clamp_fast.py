@@ -491,3 +491,44 @@ def stable_branch_state(load_ratio, alpha, branch: str = "primary") -> BranchSta
         clamp_moment=(-x).reshape(shape),
         tip_angle=psi.reshape(shape),
     )
+
+
+# ------------------------------------------------------------------------------------ env helpers
+
+
+def primary_tip_or_none(load_ratio: float, alpha: float):
+    """Scalar tip (x/l, y/l) on the primary stable branch at clamp angle ``alpha`` [rad], or None past its fold.
+
+    The same numbers as ``stable_branch_state(load_ratio, alpha)`` (the same scalar solve, exact
+    closed form to |d psi_l| < 1e-12), for use inside ``env.step``: no BranchState of 0-d arrays
+    is built, and an alpha beyond the tabulated fold (|alpha| > alpha_s + 1e-6, which raises
+    there) returns None without building an exception. ValueError for load_ratio outside
+    (0, 25] or non-finite alpha, as ``stable_branch_state``.
+    """
+    r = float(load_ratio)
+    a = float(alpha)
+    if r > 1.0 and r <= MAX_LOAD_RATIO and math.isfinite(a):
+        if abs(a) > tabulated_snap_angle(r) + _FOLD_SLACK:
+            return None  # the first test of _state_scalar, which would raise
+    try:
+        x, y = _state_scalar(r, a, "primary")[:2]
+    except ValueError:
+        if r > 1.0 and r <= MAX_LOAD_RATIO and math.isfinite(a):
+            return None  # past the exact fold angle (within 1e-6 rad of the tabulated one)
+        raise
+    return x, y
+
+
+def tabulated_snap_angle(load_ratio: float) -> float:
+    """alpha_s [rad] of the fast path's table for a scalar P/Pcr in (1, 25] (cubic, ~1e-7 rad; inf at or below 1).
+
+    The value ``stable_branch_state`` first tests an alpha against (it accepts |alpha| <=
+    alpha_s + 1e-6 and then checks against the exact fold); ~0.5 us.
+    """
+    r = float(load_ratio)
+    if not r <= MAX_LOAD_RATIO:
+        raise ValueError(f"load_ratio must lie in (0, {MAX_LOAD_RATIO}] for the fast path, got {load_ratio!r}")
+    if r <= 1.0:
+        return math.inf
+    t = _tables()
+    return _cubic_1d_scalar(t.alpha_s_list, math.sqrt(r - 1.0) * t.high_scale)

@@ -16,10 +16,12 @@ What lives here, and why it is common:
   one, and the next ``reset`` rebuilds the state from scratch (``mj_resetData``), so a vector env
   never crashes.
 * The quasi-static elastica prediction of the clamped rod on the branch it is on
-  (:func:`branch_prediction`), through the fast path
-  :func:`softarm_env.elastica.clamp_fast.stable_branch_state` (~25-40 us a call), or from a
-  per-load-ratio table of it (:class:`BranchTable`, ~1 us, error < 1e-5 l) where the load ratio
-  is fixed during an episode (Catapult); :class:`SnapAngleTable` for alpha_s(P/Pcr) inside step.
+  (:func:`branch_prediction`), through the exact fast path
+  (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`, the scalar solve of
+  ``stable_branch_state``, ~20-30 us a call), solved only for the branches that can be the
+  nearest (:class:`BranchTipGrid` rules the others out), or from a per-load-ratio table of it
+  (:class:`BranchTable`, ~1 us, error < 1e-5 l) where the load ratio is fixed during an episode
+  (Catapult); :class:`SnapAngleTable` for alpha_s(P/Pcr) inside step.
 * :func:`set_tip_mass`: the tip mass changed in place for domain randomisation (a stop-gap
   until ``ArmModel`` offers it).
 * The control step: ``step`` calls ``ArmModel.step(frame_skip)``, which runs bare ``mj_step``
@@ -40,7 +42,13 @@ import numpy as np
 from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 
-from ..elastica.clamp_fast import MAX_LOAD_RATIO, snap_angle_fast, stable_branch_state
+from ..elastica.clamp_fast import (
+    MAX_LOAD_RATIO,
+    primary_tip_or_none,
+    snap_angle_fast,
+    stable_branch_state,
+    tabulated_snap_angle,
+)
 from ..rendering import OSMESA_HINT
 
 __all__ = [
@@ -50,6 +58,8 @@ __all__ = [
     "SnapAngleTable",
     "BranchTable",
     "branch_table",
+    "BranchTipGrid",
+    "branch_tip_grid",
     "set_tip_mass",
     "check_number",
     "check_int",
@@ -142,32 +152,38 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     far apart, and this halves the cost inside step.
 
     Returns (x, y, k): tip / l and the branch index k (0 = the branch through alpha = 0).
-    Each candidate costs one :func:`softarm_env.elastica.clamp_fast.stable_branch_state` call
-    (exact closed form); a branch that does not exist at alpha raises there and is skipped.
+    Each candidate that can win costs one exact closed-form solve
+    (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`, the scalar path of
+    ``stable_branch_state``); a branch that does not exist at alpha is skipped. A candidate whose
+    tip is provably farther from the simulated tip than one already solved, by the coarse table
+    :class:`BranchTipGrid` and its error bound, is not solved: the result is the same as solving
+    every candidate (tests/test_envs_branch_fast.py), at about half the cost where the preferred
+    branch is not accepted (the sleeve).
     """
     r = float(load_ratio)
     a = float(alpha)
     if r <= 1.0:
-        st = stable_branch_state(r, a)
-        return float(st.x), float(st.y), 0
+        x, y = primary_tip_or_none(r, a)
+        return x, y, 0
 
     def primary(ak):
         if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
             return None
-        try:
-            st = stable_branch_state(r, ak)
-        except ValueError:  # past the fold of this branch
-            return None
-        return float(st.x), float(st.y)
+        return primary_tip_or_none(r, ak)
 
-    return _select_branch(a, primary, tip_xy_over_l, prefer, accept)
+    use_grid = tip_xy_over_l is not None and BranchTipGrid.MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO
+    bound = (lambda ak: branch_tip_grid().tip(r, ak)) if use_grid else None  # built on first need
+    return _select_branch(a, primary, tip_xy_over_l, prefer, accept, bound, BranchTipGrid.ERROR_BOUND)
 
 
-def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept):
+def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept, approx=None, approx_error=0.0):
     """Pick the branch k (primary branch shifted by 2 pi k) the rod is on; see branch_prediction.
 
     ``primary(alpha - 2 pi k)`` returns the tip (x, y) / l of branch k, or None where it does not
-    exist. Returns (x, y, k), or None if no candidate branch exists.
+    exist. ``approx(alpha - 2 pi k)``, if given, returns that tip to within ``approx_error`` (in l),
+    or None only where the branch certainly does not exist; a candidate whose approximate distance
+    minus ``approx_error`` exceeds the best exact distance so far cannot be the nearest and is not
+    solved. Returns (x, y, k), or None if no candidate branch exists.
     """
     k0 = math.floor(alpha / TWO_PI + 0.5)
     cands = (k0, k0 - 1, k0 + 1) if alpha - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
@@ -176,19 +192,93 @@ def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept):
     if prefer is not None:
         cands = (prefer,) + tuple(k for k in cands if k != prefer)
     best = None
+    if tip_xy_over_l is not None:
+        tx, ty = float(tip_xy_over_l[0]), float(tip_xy_over_l[1])
     for k in cands:
-        tip = primary(alpha - TWO_PI * k)
+        ak = alpha - TWO_PI * k
+        if approx is not None and best is not None:
+            guess = approx(ak)
+            if guess is None:
+                continue
+            lower = math.sqrt((guess[0] - tx) ** 2 + (guess[1] - ty) ** 2) - approx_error
+            if lower > 0.0 and lower * lower > best[0]:
+                continue  # provably farther than the best candidate solved so far
+        tip = primary(ak)
         if tip is None:
             continue
         x, y = tip
         if tip_xy_over_l is None:
             return x, y, k
-        d = (x - tip_xy_over_l[0]) ** 2 + (y - tip_xy_over_l[1]) ** 2
+        d = (x - tx) ** 2 + (y - ty) ** 2
         if k == prefer and d < accept * accept:
             return x, y, k
         if best is None or d < best[0]:
             best = (d, x, y, k)
     return None if best is None else best[1:]
+
+
+class BranchTipGrid:
+    r"""Coarse table of the primary-branch tip over (P/Pcr > 1, alpha), to rule out branches quickly.
+
+    Not an elastica result: :func:`branch_prediction` uses it only to skip the exact solve of a
+    branch that is provably not the nearest one, with the bound ``ERROR_BOUND`` (in l) on the
+    table's error, for P/Pcr in [``MIN_LOAD_RATIO``, 25]. Rows rho = sqrt(sigma / sigma_max),
+    sigma = sqrt(P/Pcr - 1) in [sqrt(1e-3), sqrt(24)] (129, uniform in rho: the branch changes
+    fastest near Pcr), columns
+    c = 1 - sqrt(1 - |alpha|/alpha_s) (129, uniform; the tip has a square-root singularity at the
+    fold alpha_s), each row at its own alpha_s; values from one vectorised exact call of
+    ``stable_branch_state`` (~0.3 s, once per process); bilinear interpolation, x odd and y even
+    in alpha, with alpha_s of the query from the fast path's table
+    (:func:`softarm_env.elastica.clamp_fast.tabulated_snap_angle`), so that it says "no branch"
+    exactly where the fast path does. The largest error found on random points is given in
+    tests/test_envs_branch_fast.py; ``ERROR_BOUND`` is several times that.
+    """
+
+    ERROR_BOUND = 0.01
+    #: Below this load ratio the table is not used (the branch changes fastest near Pcr).
+    MIN_LOAD_RATIO = 1.001
+    _ROWS, _COLS = 129, 129
+
+    def __init__(self):
+        self._smax = math.sqrt(MAX_LOAD_RATIO - 1.0)
+        self._rho0 = math.sqrt(math.sqrt(self.MIN_LOAD_RATIO - 1.0) / self._smax)
+        rho = np.linspace(self._rho0, 1.0, self._ROWS)
+        r = 1.0 + (self._smax * rho**2) ** 2
+        self._row_scale = (self._ROWS - 1) / (1.0 - self._rho0)
+        alpha_s = np.asarray(snap_angle_fast(r), float)
+        c = np.linspace(0.0, 1.0, self._COLS)
+        a = alpha_s[:, None] * (1.0 - (1.0 - c[None, :]) ** 2)
+        st = stable_branch_state(np.broadcast_to(r[:, None], a.shape), np.minimum(a, alpha_s[:, None]))
+        self._x = st.x.tolist()
+        self._y = st.y.tolist()
+
+    def tip(self, load_ratio, alpha):
+        """Approximate (x, y) / l on the primary branch at P/Pcr in [MIN_LOAD_RATIO, 25], or None past the fold (no branch)."""
+        a_s = tabulated_snap_angle(load_ratio)
+        u = abs(alpha) / a_s
+        if abs(alpha) > a_s + 1e-6:  # the fast path's own first test: no branch
+            return None
+        rho = math.sqrt(math.sqrt(load_ratio - 1.0) / self._smax)
+        pos = min(max(rho - self._rho0, 0.0) * self._row_scale, self._ROWS - 1.000001)
+        i = int(pos)
+        f = pos - i
+        cpos = (1.0 - math.sqrt(max(1.0 - u, 0.0))) * (self._COLS - 1)
+        j = min(int(cpos), self._COLS - 2)
+        g = cpos - j
+        x0, x1, y0, y1 = self._x[i], self._x[i + 1], self._y[i], self._y[i + 1]
+        x = (1.0 - f) * (x0[j] + g * (x0[j + 1] - x0[j])) + f * (x1[j] + g * (x1[j + 1] - x1[j]))
+        y = (1.0 - f) * (y0[j] + g * (y0[j + 1] - y0[j])) + f * (y1[j] + g * (y1[j + 1] - y1[j]))
+        return (-x if alpha < 0.0 else x), y
+
+
+_BRANCH_TIP_GRID = []
+
+
+def branch_tip_grid():
+    """The process-wide :class:`BranchTipGrid` (built on first use)."""
+    if not _BRANCH_TIP_GRID:
+        _BRANCH_TIP_GRID.append(BranchTipGrid())
+    return _BRANCH_TIP_GRID[0]
 
 
 def set_tip_mass(arm, mass):
@@ -401,17 +491,13 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         return tuple(-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in vals)
 
     def _diverged(self):
-        """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings (cheap form of ArmModel.is_unstable)."""
-        d = self.data
-        if not (math.isfinite(float(d.qpos.sum())) and math.isfinite(float(d.qvel.sum()))):
-            return True
-        w = d.warning
-        # MuJoCo resets the state itself after these, so the counters are what is left to see.
-        return (
-            w[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
-            or w[mujoco.mjtWarning.mjWARN_BADQVEL].number > 0
-            or w[mujoco.mjtWarning.mjWARN_BADQPOS].number > 0
-        )
+        """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings (``ArmModel.is_unstable``).
+
+        MuJoCo resets the state itself after those warnings, so the counters are what is left to
+        see; ``is_unstable`` reads them and the sums of qpos and qvel through views cached once
+        (``d.warning[...]`` builds new wrapper objects on every access, ~20 us per step).
+        """
+        return self.arm.is_unstable()
 
     def step(self, action):
         a = self._check_action(action)

@@ -104,9 +104,11 @@ class SoftArmReachEnv(SoftArmEnv):
       angle and length) and Phi = 0 at a terminal state; it leaves the optimal policy unchanged
       when `shaping_gamma` equals the agent's discount (Ng et al. 1999).
     - *reward_proximity*: potential-based in the same way, `proximity_weight` (`shaping_gamma`
-      Psi(s') - Psi(s)) with Psi = exp(-|tip - target| / `proximity_scale`) (0 at a terminal
-      state): a slope that steepens near the target, where -|tip - target| / L alone is too flat
-      to ask for the centimetre the success needs.
+      Psi(s') - Psi(s)) with Psi = exp(-|tip - target| / `proximity_scale` - |tip velocity| /
+      `proximity_speed_scale`) (0 at a terminal state): a proximity in position *and* speed, whose
+      slope steepens near the target at rest, where -|tip - target| / L alone is too flat to ask
+      for the centimetre and the stop that the success needs (an agent trained on the position
+      alone learned to swing the mass through the target at up to 2 m/s).
     - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
     - *reward_success*: `success_bonus` at every step that meets the success condition (once, if
       `terminate_on_success`).
@@ -157,6 +159,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `shaping_weight`       | float | `1.0`                                    | -     | weight of the elastica shaping |
     | `proximity_weight`     | float | `5.0`                                    | -     | weight of the proximity shaping |
     | `proximity_scale`      | float | `0.02`                                   | m     | length scale of the proximity potential |
+    | `proximity_speed_scale` | float | `0.1`                                   | m/s   | speed scale of the proximity potential |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -195,6 +198,7 @@ class SoftArmReachEnv(SoftArmEnv):
         shaping_weight: float = 1.0,
         proximity_weight: float = 5.0,
         proximity_scale: float = 0.02,
+        proximity_speed_scale: float = 0.1,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -231,6 +235,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._w_shape = check_number("shaping_weight", shaping_weight, 0.0)
         self._w_prox = check_number("proximity_weight", proximity_weight, 0.0)
         self._prox_scale = check_number("proximity_scale", proximity_scale, 0.0, low_open=True)
+        self._prox_speed = check_number("proximity_speed_scale", proximity_speed_scale, 0.0, low_open=True)
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -386,7 +391,8 @@ class SoftArmReachEnv(SoftArmEnv):
         return -float(np.hypot(*(self._pred - self._target))) / self._ell_ref
 
     def _proximity(self):
-        return math.exp(-self._dist / self._prox_scale)
+        speed = math.hypot(self._vel[0], self._vel[1])
+        return math.exp(-self._dist / self._prox_scale - speed / self._prox_speed)
 
     def _observe(self):
         L = self._ell_ref

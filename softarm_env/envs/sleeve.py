@@ -2,6 +2,7 @@ r"""SoftArmSleeve-v0: holding a rod in a frictionless sliding sleeve against the
 
 from __future__ import annotations
 
+import bisect
 import hashlib
 import json
 import math
@@ -64,9 +65,38 @@ def transition_load_table(alpha_lo, alpha_hi, damping_ratio=0.04):
             os.replace(tmp, path)
         except OSError:
             pass
-    spline = CubicSpline(nodes, np.log(values)) if alpha_hi > alpha_lo else None
-    v0 = values[0]
-    return (lambda a: float(np.exp(spline(min(max(a, alpha_lo), alpha_hi))))) if spline else (lambda a: v0)
+    if not alpha_hi > alpha_lo:
+        v0 = values[0]
+        return lambda a: v0
+    return _ExpSpline(CubicSpline(nodes, np.log(values)), alpha_lo, alpha_hi)
+
+
+class _ExpSpline:
+    """a -> exp(spline(clip(a, lo, hi))) for a scalar, evaluated in plain Python (~1.5 us instead of ~7).
+
+    The same floating-point operations as ``scipy.interpolate.PPoly.__call__`` (interval search
+    closed on the right at the last node, then sum_k c[3 - k] s^k with s^k built by repeated
+    multiplication) and the same ``np.exp``, so the value is bitwise that of
+    ``float(np.exp(spline(a)))`` (tests/test_envs_sleeve_fast.py).
+    """
+
+    def __init__(self, spline, lo, hi):
+        self.lo, self.hi = float(lo), float(hi)
+        self._x = spline.x.tolist()
+        self._c = spline.c.T.tolist()  # per interval: c[0..3], highest power first
+        self._last = len(self._x) - 2
+
+    def __call__(self, a):
+        a = min(max(a, self.lo), self.hi)
+        i = min(max(bisect.bisect_right(self._x, a) - 1, 0), self._last)
+        s = a - self._x[i]
+        c = self._c[i]
+        z = 1.0
+        res = 0.0
+        for k in range(3, -1, -1):
+            res = res + c[k] * z
+            z *= s
+        return float(np.exp(res))
 
 
 class SoftArmSleeveEnv(SoftArmEnv):

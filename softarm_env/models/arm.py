@@ -57,10 +57,11 @@ API (all SI units, world frame):
 =========================================  ==========================================================
 
 ``arm.model`` / ``arm.data`` are the raw ``MjModel`` / ``MjData``; every id and address used by
-the queries is looked up by name once, in the constructor. In slide="locked" ``step`` is a bare
-loop over ``mujoco.mj_step``; in sleeve modes it also updates the channel springs, the
-configurational force and the tip damper (a few vectorised numpy operations, ~5 us per step,
-against ~250 us for mj_step in the Reach set-up).
+the queries is looked up by name once, in the constructor, and the MjModel/MjData arrays the
+per-step code reads are cached views. In slide="locked" ``step`` is one
+``mujoco.mj_step(m, d, nstep=n)`` call; in sleeve modes it also updates the channel springs (only
+the exit vertex, see ``_init_channel_window``), the configurational force and the tip damper
+before every physics step (~3 us per physics step, against ~150 us for mj_step in the Reach set-up).
 
 Sleeve exit (slide="feed" / "free"): the channel acts on the vertices' material coordinate xi
 from the exit, with the compliant exit profile of :func:`exit_profile`, so the bending length is
@@ -75,6 +76,7 @@ loads (see ``_update_channel``). Set ``apply_configurational_force`` to change t
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 
@@ -202,11 +204,14 @@ class ArmModel:
         self._warn = self.data.warning.number  # live view of MuJoCo's warning counters
         self._xpos, self._eq_active, self._qfrc_applied = self.data.xpos, self.data.eq_active, self.data.qfrc_applied
         self._jnt_stiffness, self._dof_damping = m.jnt_stiffness, m.dof_damping
+        self._ctrl, self._sensordata = self.data.ctrl, self.data.sensordata
+        self._gainprm, self._biasprm, self._forcerange = m.actuator_gainprm, m.actuator_biasprm, m.actuator_forcerange
         self._gravity = np.array(m.opt.gravity)
         self._half_inv_b = 0.5 / params.bending_stiffness
         self._exit_moment = 0.0
         self._configurational_force = 0.0
         self._tip_mass = float(m.body_subtreemass[self._tip_body])
+        self._init_channel_window()
 
         # Mass-proportional Rayleigh damping, A m, on the translational dofs of rod vertices and tip.
         a_ray = self.layout["rayleigh_mass"]
@@ -247,19 +252,71 @@ class ArmModel:
         mujoco.mj_forward(m, d)
 
     def step(self, n=1):
-        """Advance ``n`` physics steps."""
+        """Advance ``n`` physics steps.
+
+        slide="locked": one ``mj_step(m, d, nstep=n)`` call (the loop runs in C). Sleeve modes: the
+        channel springs and the configurational force are updated before every physics step
+        (:meth:`_update_channel`), then ``mj_step``.
+        """
         m, d = self.model, self.data
-        if self._has_slide:
-            damper = self._tip_ratio > 0.0
+        if not self._has_slide:
+            mujoco.mj_step(m, d, nstep=n)
+            return
+        step = mujoco.mj_step
+        channel = self._update_channel if self._has_channel else None
+        if self._tip_ratio > 0.0:
+            qpos, sq = self._qpos, self._slide_qadr
             for _ in range(n):
-                if damper:
-                    self._update_tip_damper(d.qpos[self._slide_qadr])
-                if self._has_channel:
-                    self._update_channel()
-                mujoco.mj_step(m, d)
+                self._update_tip_damper(qpos[sq])
+                if channel is not None:
+                    channel()
+                step(m, d)
+        elif channel is not None:
+            for _ in range(n):
+                channel()
+                step(m, d)
         else:
-            for _ in range(n):
-                mujoco.mj_step(m, d)
+            step(m, d, nstep=n)
+
+    def _init_channel_window(self):
+        """Precompute what :meth:`_update_channel` needs to update only the exit vertex.
+
+        k(xi) of the exit profile is exactly k_in for xi <= h/2 (its first ``lo`` nodes) and
+        exactly its last value (0) for xi >= 3h/2, so at any slide position only the vertices with
+        xi in (h/2, 3h/2) (one, spacing h) differ from those two constants. ``np.interp`` returns
+        the constants there bit for bit (zero slope), so the channel can be written in full only
+        when the slide moves that window by a vertex, and the window entries otherwise: the
+        stiffnesses are bitwise those of ``np.interp`` over all vertices (tests/test_models_channel_fast.py).
+        """
+        self._chan_window = None
+        if not self._has_channel:
+            return
+        tx, tk = self._taper_x.tolist(), self._taper_k.tolist()
+        lo = 0
+        while lo + 1 < len(tk) and tk[lo + 1] == tk[0]:
+            lo += 1
+        self._chan_tx, self._chan_tk = tx, tk
+        self._chan_x_lo, self._chan_x_hi = tx[lo], tx[-1]  # k = tk[0] at or below, tk[-1] at or above
+        order = np.argsort(self._channel_offset, kind="stable")
+        self._chan_sorted_off = self._channel_offset[order].tolist()
+        self._chan_sorted_jnt = self._channel_yjnt[order].tolist()
+        # Vertices farther than this (in xi) from the window are certainly at one of the two
+        # constants (rounding of s - offset is ~1e-17 m); the window holds one vertex, two at most.
+        self._chan_margin = 1e-9 * self.element_length
+        g = self._gravity
+        self._gx, self._gy = float(g[0]), float(g[1])
+
+    def _interp_exit(self, x):
+        """``np.interp(x, taper_x, taper_k)`` for a scalar, the same floating-point operations (bitwise)."""
+        tx, tk = self._chan_tx, self._chan_tk
+        j = bisect.bisect_right(tx, x) - 1
+        if j < 0:
+            return tk[0]
+        if j >= len(tx) - 1:
+            return tk[-1]
+        if tx[j] == x:
+            return tk[j]
+        return (tk[j + 1] - tk[j]) / (tx[j + 1] - tx[j]) * (x - tx[j]) + tk[j]
 
     def _update_channel(self):
         """Channel and exit of the sleeve, evaluated before each step.
@@ -284,9 +341,25 @@ class ArmModel:
         commands, with or without the tip inertia term, where the same run without it stays
         finite (tests/test_models_feed.py).
         """
-        xi = self._qpos[self._slide_qadr] - self._channel_offset
-        # k(xi) from a fine table of the exit profile (one vectorised call per step).
-        self._jnt_stiffness[self._channel_yjnt] = np.interp(xi, self._taper_x, self._taper_k)
+        s = float(self._qpos[self._slide_qadr])
+        # k(xi) of the exit profile: only the vertices near the exit change (_init_channel_window).
+        off = self._chan_sorted_off
+        i0 = bisect.bisect_left(off, s - self._chan_x_hi - self._chan_margin)
+        i1 = bisect.bisect_right(off, s - self._chan_x_lo + self._chan_margin)
+        if self._chan_window != (i0, i1):
+            xi = s - self._channel_offset
+            self._jnt_stiffness[self._channel_yjnt] = np.interp(xi, self._taper_x, self._taper_k)
+            self._chan_window = (i0, i1)
+        else:
+            for i in range(i0, i1):
+                x = s - off[i]
+                if x <= self._chan_x_lo:
+                    k = self._chan_tk[0]
+                elif x >= self._chan_x_hi:
+                    k = self._chan_tk[-1]
+                else:
+                    k = self._interp_exit(x)
+                self._jnt_stiffness[self._chan_sorted_jnt[i]] = k
         if self.configurational_force_on and self._eq_active[self._tip_eq]:
             self._exit_moment = self._end_moment()
             f = self._exit_moment * self._exit_moment * self._half_inv_b
@@ -303,16 +376,16 @@ class ArmModel:
         step, which the discrete integrator stores in qacc; c: the tip dofs' damping).
         """
         ta = self._tip_dadr
-        vx, vy = self._qvel[ta], self._qvel[ta + 1]
+        vx, vy = self._qvel[ta : ta + 2].tolist()
         if self.data.time > 0.0:
-            ax, ay = self._qacc[ta], self._qacc[ta + 1]
+            ax, ay = self._qacc[ta : ta + 2].tolist()
         else:
             ax = ay = 0.0
-        c = self._dof_damping[ta]
-        fx = self._tip_mass * (self._gravity[0] - ax) - c * vx
-        fy = self._tip_mass * (self._gravity[1] - ay) - c * vy
-        p = self._xpos[self._rod_last]
-        return float(p[0] * fy - p[1] * fx)
+        c = float(self._dof_damping[ta])
+        fx = self._tip_mass * (self._gx - ax) - c * vx
+        fy = self._tip_mass * (self._gy - ay) - c * vy
+        px, py = self._xpos[self._rod_last, :2].tolist()
+        return px * fy - py * fx
 
     def exit_moment(self):
         """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes)."""
@@ -401,12 +474,12 @@ class ArmModel:
     def tip_position(self):
         """(x, y) of the tip mass [m]."""
         a = self._s_tip_pos
-        return self.data.sensordata[a : a + 2].copy()
+        return self._sensordata[a : a + 2].copy()
 
     def tip_velocity(self):
         """(vx, vy) of the tip mass [m/s]."""
         a = self._s_tip_vel
-        return self.data.sensordata[a : a + 2].copy()
+        return self._sensordata[a : a + 2].copy()
 
     def rod_end_position(self):
         """(x, y) of the rod's last vertex [m] (equals the tip position while the tip is welded)."""
@@ -414,19 +487,20 @@ class ArmModel:
 
     def clamp_angle(self):
         """alpha [rad], hinge angle from the downward vertical, ccw."""
-        return float(self.data.qpos[self._hinge_qadr])
+        return float(self._qpos[self._hinge_qadr])
 
     def clamp_velocity(self):
-        return float(self.data.qvel[self._hinge_dadr])
+        return float(self._qvel[self._hinge_dadr])
 
     def _servo_force(self, act, qadr, dadr):
         # The discrete integrator applies actuator feedback implicitly, at the end-of-step state,
         # which is the state after mj_step; the "jointactuatorfrc" sensor is evaluated before the
         # step (explicit), and differs by kp h qdot (a bias of kp h omega in steady rotation).
-        m, d = self.model, self.data
-        f = m.actuator_gainprm[act, 0] * d.ctrl[act] + m.actuator_biasprm[act, 1] * d.qpos[qadr]
-        f += m.actuator_biasprm[act, 2] * d.qvel[dadr]
-        lo, hi = m.actuator_forcerange[act]
+        # (views cached in the constructor: MjModel/MjData attribute access builds a new array each time)
+        bias = self._biasprm
+        f = self._gainprm[act, 0] * self._ctrl[act] + bias[act, 1] * self._qpos[qadr]
+        f += bias[act, 2] * self._qvel[dadr]
+        lo, hi = self._forcerange[act]
         return float(min(max(f, lo), hi))
 
     def clamp_torque(self):
@@ -439,11 +513,11 @@ class ArmModel:
 
     def outer_length(self):
         """l [m], rod length outside the sleeve exit (slide qpos; the constant l when locked)."""
-        return float(self.data.qpos[self._slide_qadr]) if self._has_slide else self.ell0
+        return float(self._qpos[self._slide_qadr]) if self._has_slide else self.ell0
 
     def outer_length_rate(self):
         """dl/dt [m/s] (0 when locked)."""
-        return float(self.data.qvel[self._slide_dadr]) if self._has_slide else 0.0
+        return float(self._qvel[self._slide_dadr]) if self._has_slide else 0.0
 
     def feed_force(self):
         """Feed motor force on the rod along the outward sleeve axis [N] (0 unless slide='feed').

@@ -26,7 +26,11 @@ SoftArmCatapult-v0:
   buffer_size: 300000
   batch_size: 256
   learning_starts: 5000
-  gamma: 0.99
+  # gamma 0.998, not 0.99: the snap throw lands ~170 steps into an episode, and at 0.99 its
+  # 4 l is worth 4 * 0.99^170 = 0.72 at the start, barely more than releasing at once near
+  # the rigid-arm optimum (0.9 l after ~45 steps: 0.57); a first run of this session (60k
+  # steps) settled there. At 0.998 the throw is worth 2.8 against 0.8.
+  gamma: 0.998
   tau: 0.005
   # One update per env step: on an idle core a SAC update costs a few ms, so the 1:4 ratio that
   # session 1's loaded machine forced is no longer needed.

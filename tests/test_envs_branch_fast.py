@@ -1,0 +1,121 @@
+"""branch_prediction's pruned branch selection gives exactly the exhaustive answer (issue 7).
+
+``branch_prediction`` solves the exact elastica only for a branch that can be the nearest to the
+simulated tip; the others are ruled out by the coarse ``BranchTipGrid`` and its error bound. The
+oracle here solves every candidate branch with the public ``stable_branch_state`` and applies the
+documented rule (the preferred branch within ``accept`` of the simulated tip, else the nearest,
+the first candidate on a tie). The tip must agree bit for bit: shipped agents are re-evaluated.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from softarm_env.elastica.clamp_fast import (
+    MAX_LOAD_RATIO,
+    primary_tip_or_none,
+    snap_angle_fast,
+    stable_branch_state,
+    tabulated_snap_angle,
+)
+from softarm_env.envs.base import BranchTipGrid, branch_prediction, branch_tip_grid
+
+TWO_PI = 2.0 * math.pi
+
+
+def _exact_primary(r, a):
+    try:
+        st = stable_branch_state(r, a)
+    except ValueError:
+        return None
+    return float(st.x), float(st.y)
+
+
+def _oracle(r, alpha, tip, prefer, accept=0.25):
+    """Every candidate branch k (the primary branch at alpha - 2 pi k) solved; the documented choice."""
+    if r <= 1.0:  # one stable branch, 2 pi periodic: k = 0
+        return _exact_primary(r, alpha) + (0,)
+    k0 = math.floor(alpha / TWO_PI + 0.5)
+    cands = [k0, k0 - 1, k0 + 1] if alpha - TWO_PI * k0 >= 0.0 else [k0, k0 + 1, k0 - 1]
+    if prefer is None and tip is None:
+        prefer = 0
+    if prefer is not None:
+        cands = [prefer] + [k for k in cands if k != prefer]
+    best = None
+    for k in cands:
+        ak = alpha - TWO_PI * k
+        t = None if (r > 1.0 and abs(ak) >= TWO_PI) else _exact_primary(r, ak)
+        if t is None:
+            continue
+        if tip is None:
+            return t[0], t[1], k
+        d = (t[0] - tip[0]) ** 2 + (t[1] - tip[1]) ** 2
+        if k == prefer and d < accept * accept:
+            return t[0], t[1], k
+        if best is None or d < best[0]:
+            best = (d, t[0], t[1], k)
+    return None if best is None else best[1:]
+
+
+def test_primary_tip_or_none_is_stable_branch_state():
+    rng = np.random.default_rng(11)
+    n_none = 0
+    for _ in range(1500):
+        r = float(rng.uniform(0.02, MAX_LOAD_RATIO))
+        a = float(rng.uniform(-2.2 * math.pi, 2.2 * math.pi))
+        want = _exact_primary(r, a)
+        assert primary_tip_or_none(r, a) == want, (r, a)
+        n_none += want is None
+    assert 100 < n_none < 1400  # both outcomes exercised
+    with pytest.raises(ValueError, match="load_ratio"):
+        primary_tip_or_none(30.0, 0.1)
+    with pytest.raises(ValueError, match="alpha"):
+        primary_tip_or_none(2.0, math.nan)
+
+
+def test_tabulated_snap_angle():
+    r = np.linspace(1.01, MAX_LOAD_RATIO, 50)
+    got = np.array([tabulated_snap_angle(x) for x in r])
+    assert np.max(np.abs(got - snap_angle_fast(r))) < 1e-6
+    assert tabulated_snap_angle(0.7) == math.inf
+    with pytest.raises(ValueError, match="load_ratio"):
+        tabulated_snap_angle(26.0)
+
+
+def test_tip_grid_error_bound_and_existence():
+    grid = branch_tip_grid()
+    rng = np.random.default_rng(3)
+    worst = 0.0
+    for _ in range(1500):
+        r = float(1.0 + (rng.uniform(math.sqrt(BranchTipGrid.MIN_LOAD_RATIO - 1.0), math.sqrt(MAX_LOAD_RATIO - 1.0))) ** 2)
+        a_s = float(snap_angle_fast(r))
+        a = float(rng.choice([rng.uniform(-1.0, 1.0) * a_s, math.copysign(a_s, rng.uniform(-1, 1))]))
+        exact = primary_tip_or_none(r, a)
+        approx = grid.tip(r, a)
+        assert exact is not None and approx is not None, (r, a)
+        worst = max(worst, math.hypot(approx[0] - exact[0], approx[1] - exact[1]))
+        assert grid.tip(r, a_s + 1e-4) is None  # past the fold: no branch
+    # 8.5e-4 l was the largest error on 2e5 points while writing this; the bound keeps a margin
+    assert worst < BranchTipGrid.ERROR_BOUND / 5.0, worst
+    assert worst > 1e-6  # an interpolation, not the exact solve
+
+
+@pytest.mark.parametrize("near_bisector", [False, True])
+def test_branch_prediction_matches_exhaustive_oracle(near_bisector):
+    rng = np.random.default_rng(5 + near_bisector)
+    checked = 0
+    while checked < 600:
+        r = float(rng.choice([rng.uniform(0.05, 1.0), rng.uniform(1.0, 1.002), rng.uniform(1.0, MAX_LOAD_RATIO)]))
+        a = float(rng.uniform(-2.5 * math.pi, 2.5 * math.pi))
+        prefer = [None, 0, 1, -1][int(rng.integers(4))]
+        if near_bisector:  # simulated tip between two coexisting branch tips: the distances nearly tie
+            tips = [t for k in (-1, 0, 1) if abs(a - TWO_PI * k) < TWO_PI for t in [_exact_primary(r, a - TWO_PI * k)] if t]
+            if len(tips) < 2:
+                continue
+            w = rng.uniform(0.3, 0.7)
+            tip = (w * tips[0][0] + (1 - w) * tips[1][0] + rng.normal(0, 0.02), w * tips[0][1] + (1 - w) * tips[1][1])
+        else:
+            tip = None if rng.random() < 0.1 else (float(rng.uniform(-1.2, 1.2)), float(rng.uniform(-1.2, 1.2)))
+        assert branch_prediction(r, a, tip, prefer=prefer) == _oracle(r, a, tip, prefer), (r, a, tip, prefer)
+        checked += 1
