@@ -131,3 +131,18 @@ def test_mixed_reach_agent_is_evaluated_in_both_modes():
     ]
     plain = Agent("SoftArmCatapult-v0", "sac", {}, None, None, None)
     assert evaluation_modes(plain) == [("training", {})]
+
+
+def test_catapult_exploring_starts_wind_up_on_the_primary_branch():
+    env = gym.make("SoftArmCatapult-v0", start_wind_up=0.95, reset_noise_scale=0.0)
+    u = env.unwrapped
+    angles = []
+    for seed in range(12):
+        _, info = env.reset(seed=seed)
+        a = info["clamp_angle"]
+        angles.append(a)
+        assert -0.05 < a < 0.95 * u.snap_angle + 0.05 and not info["released"]
+        assert info["clamp_velocity"] > 0.5 * u.max_clamp_speed or a < 0.1  # moving, as in a throw
+        assert info["elastica_branch"] == 0  # not snapped yet
+    assert max(angles) > 0.5 * u.snap_angle and min(angles) < 0.5 * u.snap_angle
+    env.close()

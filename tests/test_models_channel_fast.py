@@ -87,3 +87,34 @@ def test_locked_step_is_the_mj_step_loop():
         mujoco.mj_step(arm.model, arm.data)
     assert np.array_equal(arm.save_state(), after)
     assert not math.isclose(after[0], state[0])  # time advanced
+
+
+@pytest.mark.parametrize("slide", ["feed", "free"])
+def test_sleeve_step_is_the_plain_per_step_update(slide):
+    """step(n) = n x (full channel + exit-force update, mj_step), bitwise, readings included.
+
+    In feed mode the configurational force is not applied, and step() evaluates it before the
+    last physics step only: the readings after the step must still be those of the plain loop.
+    Two identical fresh models run the same history (restore_state does not reset the flex
+    solver's warm start, so one model restored twice is not a fair comparison).
+    """
+    prm = BASE.replace(length=L_MID, tip_mass=TIP_MASS, damping=Damping(1e-2, 5e-3, 0.0))
+    runs = []
+    for plain in (False, True):
+        arm = ArmModel(prm, n_elements=N_EL, slide=slide, rod_length=L_MAX + 2.0 * H)
+        arm.reset(0.4, length=0.28)
+        arm.set_clamp_target(1.2)
+        if slide == "feed":
+            arm.set_feed_target(0.33)
+        arm.step(25)
+        if plain:
+            for _ in range(10):
+                arm._update_channel()
+                mujoco.mj_step(arm.model, arm.data)
+        else:
+            arm.step(10)
+        runs.append((arm.save_state(), arm.feed_force(), arm.exit_moment(), arm.configurational_force()))
+    got, want = runs
+    assert np.array_equal(got[0], want[0])
+    assert got[1:] == want[1:]
+    assert want[3] > 0.0  # the configurational force is really there

@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 from training.common import ALGOS, load_hyperparams, make_registered_env, parse_key_values, register, save_yaml  # noqa: E402
 
 # Keys of the YAML entries that are not constructor arguments of the algorithm.
-_RUN_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes")
+_RUN_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "train_env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes")
 # Episode-end info keys worth logging in the Monitor CSVs (the metrics of evaluate.py).
 _INFO_KEYS = ("is_success", "landing_distance", "final_error", "length_error_vs_optimal")
 
@@ -129,14 +129,18 @@ def train(args) -> Path:
     if "gamma" in hp and "shaping_gamma" in _env_arguments(env_id) and "shaping_gamma" not in env_kwargs:
         env_kwargs["shaping_gamma"] = float(hp["gamma"])
 
+    # Training aids (e.g. exploring starts) apply to the training envs only: the EvalCallback,
+    # evaluate.py and the demo run the task itself, env_kwargs.
+    train_env_kwargs = {**env_kwargs, **(hp.get("train_env_kwargs") or {})}
+
     run = _next_run_dir(Path(args.log_folder) / algo, env_id)
-    info_keys = _probe_info_keys(env_id, env_kwargs)
+    info_keys = _probe_info_keys(env_id, train_env_kwargs)
     vec_cls = SubprocVecEnv if (n_envs > 1 and args.vec_env == "subproc") else DummyVecEnv
     env = make_vec_env(
         functools.partial(make_registered_env, env_id),
         n_envs=n_envs,
         seed=args.seed,
-        env_kwargs=env_kwargs,
+        env_kwargs=train_env_kwargs,
         monitor_dir=str(run / "monitor"),
         monitor_kwargs={"info_keywords": info_keys},
         vec_env_cls=vec_cls,
@@ -155,6 +159,7 @@ def train(args) -> Path:
         "n_envs": n_envs,
         "vec_env": vec_cls.__name__,
         "env_kwargs": env_kwargs,
+        "train_env_kwargs": train_env_kwargs,
         "hyperparams": copy.deepcopy(hp),
         "normalize": norm_kwargs,
         "eval_freq": eval_freq,

@@ -123,7 +123,11 @@ class SoftArmCatapultEnv(SoftArmEnv):
 
     ## Starting State
     Straight rod at rest, weld on, clamp angle alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`)
-    rad, load ratio P/Pcr ~ U(`load_ratio_range`) (the tip mass is set accordingly).
+    rad, load ratio P/Pcr ~ U(`load_ratio_range`) (the tip mass is set accordingly). With
+    `start_wind_up` w > 0 (a training aid: exploring starts), the motor then winds the clamp up at
+    full speed through an angle ~ U(0, w alpha_s) before the first observation, as the first part
+    of a throw would; the episode starts from that moving state (w = 0, the default, is the task
+    that is evaluated).
 
     ## Episode End
     Termination: the released mass reaches the ground plane, or the simulation diverges
@@ -151,6 +155,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
+    | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1) |
     | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array" or "depth_array" |
     | `width`                  | int   | `480`              | px    | render width |
     | `height`                 | int   | `480`              | px    | render height |
@@ -187,6 +192,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.001,
         reset_noise_scale: float = 0.05,
+        start_wind_up: float = 0.0,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -214,6 +220,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
+        self._wind_up = check_number("start_wind_up", start_wind_up, 0.0, 1.0, high_open=True)
+        self._timestep = timestep
 
         # The model is built at the middle of the load range; resets change only the tip mass.
         r_mid = 0.5 * (lo + hi)
@@ -297,6 +305,10 @@ class SoftArmCatapultEnv(SoftArmEnv):
         alpha0 = float(self.np_random.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0
         self._set_load_ratio(r)
         self.arm.reset(alpha=alpha0)
+        if self._wind_up > 0.0 and math.isfinite(self._alpha_s):
+            turn = float(self.np_random.uniform(0.0, self._wind_up * self._alpha_s))  # U(0, w alpha_s) rad
+            self.arm.set_clamp_target(self._max_speed)
+            self.arm.step(int(round(turn / (self._max_speed * self._timestep))))
         self._released = False
         self._landed = False
         self._release_count = 0

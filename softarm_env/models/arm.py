@@ -263,20 +263,29 @@ class ArmModel:
             mujoco.mj_step(m, d, nstep=n)
             return
         step = mujoco.mj_step
-        channel = self._update_channel if self._has_channel else None
-        if self._tip_ratio > 0.0:
-            qpos, sq = self._qpos, self._slide_qadr
-            for _ in range(n):
-                self._update_tip_damper(qpos[sq])
-                if channel is not None:
-                    channel()
-                step(m, d)
-        elif channel is not None:
-            for _ in range(n):
-                channel()
-                step(m, d)
-        else:
-            step(m, d, nstep=n)
+        if not self._has_channel:
+            if self._tip_ratio > 0.0:
+                for _ in range(n):
+                    self._update_tip_damper(self._qpos[self._slide_qadr])
+                    step(m, d)
+            else:
+                step(m, d, nstep=n)
+            return
+        # Where the configurational force is not applied (feed mode) it only feeds the readings
+        # (feed_force, configurational_force, exit_moment) of the last physics step, so it is
+        # evaluated before that step only; the slide force is held at 0 as before.
+        every = self.apply_configurational_force
+        damper = self._tip_ratio > 0.0
+        last = n - 1
+        for i in range(n):
+            if damper:
+                self._update_tip_damper(self._qpos[self._slide_qadr])
+            self._update_channel_springs()
+            if every or i == last:
+                self._update_exit_force()
+            else:
+                self._qfrc_applied[self._slide_dadr] = 0.0
+            step(m, d)
 
     def _init_channel_window(self):
         """Precompute what :meth:`_update_channel` needs to update only the exit vertex.
@@ -341,8 +350,13 @@ class ArmModel:
         commands, with or without the tip inertia term, where the same run without it stays
         finite (tests/test_models_feed.py).
         """
+        self._update_channel_springs()
+        self._update_exit_force()
+
+    def _update_channel_springs(self):
+        """k(xi) of the exit profile on the channel springs (see ``_update_channel``)."""
         s = float(self._qpos[self._slide_qadr])
-        # k(xi) of the exit profile: only the vertices near the exit change (_init_channel_window).
+        # Only the vertices near the exit change (_init_channel_window).
         off = self._chan_sorted_off
         i0 = bisect.bisect_left(off, s - self._chan_x_hi - self._chan_margin)
         i1 = bisect.bisect_right(off, s - self._chan_x_lo + self._chan_margin)
@@ -360,6 +374,9 @@ class ArmModel:
                 else:
                     k = self._interp_exit(x)
                 self._jnt_stiffness[self._chan_sorted_jnt[i]] = k
+
+    def _update_exit_force(self):
+        """The configurational force M_e^2 / (2B) of the exit, and the slide force (see ``_update_channel``)."""
         if self.configurational_force_on and self._eq_active[self._tip_eq]:
             self._exit_moment = self._end_moment()
             f = self._exit_moment * self._exit_moment * self._half_inv_b

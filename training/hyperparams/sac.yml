@@ -18,6 +18,13 @@ SoftArmCatapult-v0:
   # start instead of ~1/2), the shaping potentials are non-negative and frozen after the release
   # (no release bonus, no survival bonus), and episodes have 300 steps. The env defaults are the
   # training reward (landing + snap + energy shaping, weight 1 each), so no env_kwargs.
+  # Exploring starts: potential-based shaping leaves every advantage unchanged, so it cannot
+  # make a policy that does not turn the clamp start turning it (a second run of this session,
+  # gamma 0.998, shaping only: 80k steps, clamp speed ~0, never past 0.25 pi). The training
+  # envs therefore start part of the way through the motor's wind-up (U(0, 0.95 alpha_s) at full
+  # speed), so that snaps and throws are met from the first episodes; the EvalCallback and every
+  # evaluation start from rest (start_wind_up = 0, the task).
+  train_env_kwargs: {start_wind_up: 0.95}
   # 5-step returns carry the landing reward (~30 steps after the release) back faster.
   n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.
