@@ -39,7 +39,9 @@ def test_catapult_shaping_is_potential_based_over_a_throw():
     """Potentials >= 0 (snap, energy <= their weights) while attached, frozen in flight, 0 at the landing; the discounted
     shaping of a whole episode telescopes to -Phi(s0) (Ng et al. 1999)."""
     gamma = 0.99
-    env = gym.make("SoftArmCatapult-v0", shaping_gamma=gamma)
+    env = gym.make(
+        "SoftArmCatapult-v0", shaping_gamma=gamma, landing_shaping_weight=1.0, snap_shaping_weight=1.0, energy_shaping_weight=1.0
+    )
     u = env.unwrapped
     policy = ElasticaCatapultPolicy(env)
     obs, _ = env.reset(seed=3)

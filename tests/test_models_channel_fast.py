@@ -95,8 +95,7 @@ def test_sleeve_step_is_the_plain_per_step_update(slide):
 
     In feed mode the configurational force is not applied, and step() evaluates it before the
     last physics step only: the readings after the step must still be those of the plain loop.
-    Two identical fresh models run the same history (restore_state does not reset the flex
-    solver's warm start, so one model restored twice is not a fair comparison).
+    Two identical fresh models run the same history.
     """
     prm = BASE.replace(length=L_MID, tip_mass=TIP_MASS, damping=Damping(1e-2, 5e-3, 0.0))
     runs = []
@@ -118,3 +117,21 @@ def test_sleeve_step_is_the_plain_per_step_update(slide):
     assert np.array_equal(got[0], want[0])
     assert got[1:] == want[1:]
     assert want[3] > 0.0  # the configurational force is really there
+
+
+def test_restore_state_is_exact_in_sleeve_modes(sleeve_arm):
+    """Two runs from one restored state are identical (the channel stiffness, a model field that
+    follows the slide, is brought to the restored slide before mj_forward; it used to keep the
+    values of the last step before the restore, and the runs differed by up to 7e-5 in qpos)."""
+    arm = sleeve_arm
+    arm.reset(0.4, length=0.28)
+    arm.set_clamp_target(1.2)
+    arm.step(25)
+    state = arm.save_state()
+    runs = []
+    for _ in range(3):
+        arm.restore_state(state)
+        arm.step(10)
+        runs.append(arm.save_state())
+    assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[1], runs[2])
+    assert not np.array_equal(runs[0], state)

@@ -111,6 +111,10 @@ class SoftArmCatapultEnv(SoftArmEnv):
       `energy_shaping_weight` (Delta E(alpha) - Delta E_min) / (E_R - Delta E_min) (eq. 5.12-5.16,
       Delta E from ``energy_difference``, alpha clipped to the bistable range
       [2 pi - alpha_s, alpha_s]: it rises to 1 at the snap, where the energy E_R is released).
+      All three are off by default: being potential-based they leave every advantage unchanged,
+      and in training (training/RESULTS.md) they slowed learning down rather than guiding it;
+      the landing prediction is an observation instead, and exploring starts (`start_wind_up`)
+      bring the snap within reach of a random policy.
     - *reward_ctrl*: `-ctrl_cost_weight` a0^2.
 
     `info` (SI units unless "/ l"): every reward term; tip_position, tip_velocity, clamp_angle,
@@ -149,9 +153,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `frame_skip`             | int   | `10`               | -     | physics steps per control step |
     | `timestep`               | float | `0.002`            | s     | physics step |
     | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
-    | `landing_shaping_weight` | float | `1.0`              | -     | weight of the landing-prediction potential |
-    | `snap_shaping_weight`    | float | `1.0`              | -     | weight of the snap-angle potential |
-    | `energy_shaping_weight`  | float | `1.0`              | -     | weight of the stored-energy potential |
+    | `landing_shaping_weight` | float | `0.0`              | -     | weight of the landing-prediction potential |
+    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential |
+    | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential |
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
@@ -186,9 +190,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
         frame_skip: int = 10,
         timestep: float = 0.002,
         distance_weight: float = 1.0,
-        landing_shaping_weight: float = 1.0,
-        snap_shaping_weight: float = 1.0,
-        energy_shaping_weight: float = 1.0,
+        landing_shaping_weight: float = 0.0,
+        snap_shaping_weight: float = 0.0,
+        energy_shaping_weight: float = 0.0,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.001,
         reset_noise_scale: float = 0.05,

@@ -460,7 +460,19 @@ class ArmModel:
         return state
 
     def restore_state(self, state):
+        """Set the integration state saved by :meth:`save_state`, then ``mj_forward``.
+
+        In the sleeve modes the model fields that follow the slide (channel stiffness, tip damper)
+        are brought to the restored slide position first: they are not part of MjData's state,
+        and ``mj_forward`` (whose qacc the exit force reads) would otherwise see the values of
+        the last step before the restore, so that two runs from one restored state could differ.
+        """
         mujoco.mj_setState(self.model, self.data, np.asarray(state, float), mujoco.mjtState.mjSTATE_INTEGRATION)
+        if self._has_slide:
+            if self._tip_ratio > 0.0:
+                self._update_tip_damper(self._qpos[self._slide_qadr])
+            if self._has_channel:
+                self._update_channel_springs()
         mujoco.mj_forward(self.model, self.data)
 
     @property

@@ -16,8 +16,10 @@ SoftArmCatapult-v0:
   # Session 2 (env changed after session 1's four failed runs, see training/RESULTS.md): the
   # release needs a1 > 0.9 on two consecutive steps (accidental releases ~1/200 a step at SAC's
   # start instead of ~1/2), the shaping potentials are non-negative and frozen after the release
-  # (no release bonus, no survival bonus), and episodes have 300 steps. The env defaults are the
-  # training reward (landing + snap + energy shaping, weight 1 each), so no env_kwargs.
+  # (no release bonus, no survival bonus), and episodes have 300 steps. The reward is the env
+  # default: the landing distance alone (no shaping; a third run with landing + snap + energy
+  # potentials, weight 1 each, and exploring starts learned in 65k steps never to release: the
+  # potentials are refunded at the landing, so a throw's immediate rewards there are -2 l).
   # Exploring starts: potential-based shaping leaves every advantage unchanged, so it cannot
   # make a policy that does not turn the clamp start turning it (a second run of this session,
   # gamma 0.998, shaping only: 80k steps, clamp speed ~0, never past 0.25 pi). The training
