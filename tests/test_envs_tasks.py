@@ -101,7 +101,7 @@ def test_reach_mixed_mode_draws_both_target_kinds():
     env.close()
 
 
-def test_reach_proximity_term_is_potential_difference():
+def test_reach_proximity_and_settle_terms():
     gamma, scale, v_scale, weight = 0.97, 0.03, 0.2, 2.0
     env = gym.make(
         "SoftArmReach-v0", shaping_gamma=gamma, proximity_scale=scale, proximity_speed_scale=v_scale, proximity_weight=weight
@@ -118,6 +118,8 @@ def test_reach_proximity_term_is_potential_difference():
         psi_new = 0.0 if term else psi(info)
         assert info["reward_proximity"] == pytest.approx(weight * (gamma * psi_new - psi_prev), abs=1e-12)
         psi_prev = psi_new
+        speed = math.hypot(*info["tip_velocity"])
+        assert info["reward_settle"] == pytest.approx(-0.1 * math.exp(-info["distance"] / scale) * speed / v_scale, abs=1e-12)
         if term or trunc:
             break
     env.close()

@@ -95,8 +95,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
 
     ## Rewards
-    reward = reward_distance + reward_shaping + reward_proximity + reward_ctrl + reward_success
-    (all in `info`; their sum is the reward exactly).
+    reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_ctrl +
+    reward_success (all in `info`; their sum is the reward exactly).
 
     - *reward_distance*: `-distance_weight` |tip - target| / L.
     - *reward_shaping*: potential-based, `shaping_weight` (`shaping_gamma` Phi(s') - Phi(s)) with
@@ -109,6 +109,11 @@ class SoftArmReachEnv(SoftArmEnv):
       slope steepens near the target at rest, where -|tip - target| / L alone is too flat to ask
       for the centimetre and the stop that the success needs (an agent trained on the position
       alone learned to swing the mass through the target at up to 2 m/s).
+    - *reward_settle*: `-settle_weight` exp(-|tip - target| / `proximity_scale`) |tip velocity| /
+      `proximity_speed_scale`: a penalty on the tip speed near the target. Unlike the two
+      potential-based terms it changes the advantages (those cannot: Ng et al. 1999), so that
+      stopping at the target pays before the success bonus has ever been seen; it is <= 0, so
+      hovering near the target never pays more than succeeding.
     - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
     - *reward_success*: `success_bonus` at every step that meets the success condition (once, if
       `terminate_on_success`).
@@ -160,6 +165,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `proximity_weight`     | float | `5.0`                                    | -     | weight of the proximity shaping |
     | `proximity_scale`      | float | `0.02`                                   | m     | length scale of the proximity potential |
     | `proximity_speed_scale` | float | `0.1`                                   | m/s   | speed scale of the proximity potential |
+    | `settle_weight`        | float | `0.1`                                    | -     | weight of the speed penalty near the target |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -174,7 +180,7 @@ class SoftArmReachEnv(SoftArmEnv):
       step, 20 ms control step).
     """
 
-    _reward_keys = ("reward_distance", "reward_shaping", "reward_proximity", "reward_ctrl", "reward_success")
+    _reward_keys = ("reward_distance", "reward_shaping", "reward_proximity", "reward_settle", "reward_ctrl", "reward_success")
 
     def __init__(
         self,
@@ -199,6 +205,7 @@ class SoftArmReachEnv(SoftArmEnv):
         proximity_weight: float = 5.0,
         proximity_scale: float = 0.02,
         proximity_speed_scale: float = 0.1,
+        settle_weight: float = 0.1,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -236,6 +243,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._w_prox = check_number("proximity_weight", proximity_weight, 0.0)
         self._prox_scale = check_number("proximity_scale", proximity_scale, 0.0, low_open=True)
         self._prox_speed = check_number("proximity_speed_scale", proximity_speed_scale, 0.0, low_open=True)
+        self._w_settle = check_number("settle_weight", settle_weight, 0.0)
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -429,6 +437,7 @@ class SoftArmReachEnv(SoftArmEnv):
             "reward_distance": -self._w_dist * self._dist / self._ell_ref,
             "reward_shaping": self._w_shape * (self._gamma * phi_new - self._phi),
             "reward_proximity": self._w_prox * (self._gamma * psi_new - self._psi),
+            "reward_settle": -self._w_settle * math.exp(-self._dist / self._prox_scale) * speed / self._prox_speed,
             "reward_ctrl": -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
             "reward_success": self._bonus if success else 0.0,
         }
