@@ -8,7 +8,9 @@ does. Here both versions live in the same process: the baseline package is copie
 directory as ``softarm_baseline`` (its absolute ``softarm_env`` imports rewritten), and for every
 recorded state each version's ``env.step`` and its ``frame_skip`` bare ``mj_step`` calls are
 timed back to back (thread CPU time), so load changes hit both alike. Prints, per env id, the
-overhead ratio (env time over raw time, summed and as the median of per-state ratios) of both.
+overhead ratio (env time over raw time, summed and as the median of per-state ratios) of both,
+and the elastica share of the step as ``softarm bench`` measures it (each tree's own timer, in a
+second pass over the same states).
 The envs are built by class with default arguments (no registry), from the same random actions.
 """
 
@@ -78,6 +80,18 @@ def paired(env_id, packages, steps, reps, seed=0):
                 sums[p][0] += t_env
                 sums[p][1] += t_raw
                 ratios[p].append(t_env / t_raw)
+    # Elastica share, as ``softarm bench`` measures it (each tree's own timer), states alternating.
+    timers = {p: importlib.import_module(f"{p}.bench.envs").elastica_timer for p in envs}
+    el = {p: [0.0, 0.0] for p in envs}
+    for _ in range(reps):
+        for s, a in zip(states, acts):
+            for p, e in envs.items():
+                with timers[p](e) as timer:
+                    e.arm.restore_state(s)
+                    t0 = cpu()
+                    e.step(a)
+                    el[p][1] += cpu() - t0
+                    el[p][0] += timer.total
     for e in envs.values():
         e.close()
     n = steps * reps
@@ -87,6 +101,7 @@ def paired(env_id, packages, steps, reps, seed=0):
             overhead_ratio_median=float(np.median(ratios[p])),
             env_step_us=1e6 * sums[p][0] / n,
             raw_step_us=1e6 * sums[p][1] / n,
+            elastica_fraction=el[p][0] / el[p][1],
         )
         for p in envs
     }
@@ -111,7 +126,8 @@ def main():
                 f"{env_id:20s} "
                 + " | ".join(
                     f"{'baseline' if p == base else 'working tree'}: overhead x{d['overhead_ratio']:.3f} "
-                    f"(median x{d['overhead_ratio_median']:.3f}), env {d['env_step_us']:.0f} us, raw {d['raw_step_us']:.0f} us"
+                    f"(median x{d['overhead_ratio_median']:.3f}), env {d['env_step_us']:.0f} us, raw {d['raw_step_us']:.0f} us, "
+                    f"elastica {100 * d['elastica_fraction']:.2f} %"
                     for p, d in r.items()
                 ),
                 flush=True,

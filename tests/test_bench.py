@@ -71,11 +71,12 @@ def test_vector_scaling_says_where_time_goes(quick):
     _, data = quick
     assert data["vector"]
     for env_id, configs in data["vector"].items():
-        assert set(configs) == {"sync_1", "sync_2", "async_1", "async_2"}, env_id
+        assert set(configs) == {"sync_1", "sync_2", "async_1", "async_2", "async_spin_2"}, env_id
         for key, d in configs.items():
             assert _finite(d["steps_per_s"]) and d["steps_per_s"] > 0, (env_id, key)
             assert _finite(d["worker_step_ms"]) and d["worker_step_ms"] > 0, (env_id, key)
             assert _finite(d["worker_step_cpu_ms"]) and 0 < d["worker_step_cpu_ms"] <= 1.5 * d["worker_step_ms"] + 0.1, (env_id, key)
             assert _finite(d["ipc_ms"]), (env_id, key)
+    assert _finite(data["async_spin_scaling_2"]) and data["async_spin_scaling_2"] > 0
     assert set(data["physics_parallelism_2"]) == set(data["vector"])
     assert all(_finite(x) and 0.2 < x < 2.5 for x in data["physics_parallelism_2"].values())

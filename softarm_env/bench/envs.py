@@ -24,7 +24,9 @@ For each registered id (``softarm_env.envs.ENV_IDS``):
   (MuJoCo shares the memory system, and on a virtual machine two virtual cores can be one
   physical core: this is the real ceiling). The configurations are timed in interleaved rounds
   (median), and each reports ``worker_step_ms`` / ``worker_step_cpu_ms`` (``env.step`` inside
-  its process) and ``ipc_ms`` (the rest of a vector step).
+  its process) and ``ipc_ms`` (the rest of a vector step). ``async_spin_2`` and
+  ``async_spin_scaling_2`` are the same with a worker that polls its pipe before blocking
+  (:mod:`softarm_env.bench.vector_worker`), an experiment on what waking a halted virtual CPU costs.
 """
 
 from __future__ import annotations
@@ -319,6 +321,10 @@ def physics_parallelism(env_id, seconds=1.0):
 def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2)), rounds=3):
     """Env steps/s (summed over sub-envs) of ``gym.make_vec`` for each (mode, num_envs).
 
+    ``mode`` is "sync", "async", or "async_spin": async with
+    :func:`softarm_env.bench.vector_worker.spinning_async_worker` (Gymnasium's worker polling its
+    pipe for 0.5 ms before blocking).
+
     All the vector envs are built first (process start-up excluded), then timed in ``rounds``
     interleaved blocks of ``n_steps / rounds`` steps each, so that a change of machine load hits
     every configuration alike; ``steps_per_s`` is the median over the rounds. Each sub-env is
@@ -333,7 +339,14 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
     per_round = max(1, n_steps // rounds)
     try:
         for mode, k in configs:
-            venv = gym.make_vec(env_id, num_envs=k, vectorization_mode=mode, wrappers=[_step_clock])
+            kwargs = {}
+            if mode == "async_spin":
+                from .vector_worker import spinning_async_worker
+
+                kwargs = dict(vector_kwargs={"worker": spinning_async_worker})
+            venv = gym.make_vec(
+                env_id, num_envs=k, vectorization_mode="sync" if mode == "sync" else "async", wrappers=[_step_clock], **kwargs
+            )
             rng = np.random.default_rng(seed)
             shape = venv.single_action_space.shape
             acts[(mode, k)] = random_actions(env_id, venv.single_action_space, rng, per_round * rounds * k).reshape(
@@ -395,7 +408,8 @@ def measure_envs(quick=False, progress=print):
     scaling_ids = ids[:1] if quick else ids
     physics_par = {}
     for env_id in scaling_ids:
-        vector[env_id] = vector_scaling(env_id, n_steps=15 if quick else 300, rounds=1 if quick else 3)
+        configs = (("sync", 1), ("sync", 2), ("async", 1), ("async", 2), ("async_spin", 2))
+        vector[env_id] = vector_scaling(env_id, n_steps=15 if quick else 300, rounds=1 if quick else 3, configs=configs)
         physics_par[env_id] = physics_parallelism(env_id, 0.3 if quick else 1.5)
         if progress:
             progress(
@@ -405,6 +419,7 @@ def measure_envs(quick=False, progress=print):
             )
     ratios = [v["async_2"]["steps_per_s"] / v["sync_1"]["steps_per_s"] for v in vector.values()]
     scaling = float(math.exp(np.mean(np.log(ratios))))
+    spin_ratios = [v["async_spin_2"]["steps_per_s"] / v["sync_1"]["steps_per_s"] for v in vector.values()]
     parallelism = machine_parallelism(0.5 if quick else 2.0)
     if progress:
         progress(f"  machine parallelism now (2 busy processes over 1): {parallelism:.2f}x")
@@ -416,6 +431,8 @@ def measure_envs(quick=False, progress=print):
         vector=vector,
         async_scaling_2=scaling,
         async_scaling_2_per_env={k: r for k, r in zip(vector, ratios)},
+        # the same with the worker that polls before blocking (softarm_env.bench.vector_worker)
+        async_spin_scaling_2=float(math.exp(np.mean(np.log(spin_ratios)))),
         machine_parallelism_2=parallelism,
         physics_parallelism_2=physics_par,
     )

@@ -75,6 +75,8 @@ def format_table(result):
             )
     if "async_scaling_2" in result:
         lines.append(f"  async scaling, 2 workers over 1 env: {result['async_scaling_2']:.2f}x")
+    if "async_spin_scaling_2" in result:
+        lines.append(f"  the same with workers that poll before blocking (async_spin): {result['async_spin_scaling_2']:.2f}x")
     if "machine_parallelism_2" in result:
         lines.append(f"  machine parallelism at the time (2 busy processes over 1): {result['machine_parallelism_2']:.2f}x")
     for env_id, x in result.get("physics_parallelism_2", {}).items():

@@ -130,8 +130,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     rad, load ratio P/Pcr ~ U(`load_ratio_range`) (the tip mass is set accordingly). With
     `start_wind_up` w > 0 (a training aid: exploring starts), the motor then winds the clamp up at
     full speed through an angle ~ U(0, w alpha_s) before the first observation, as the first part
-    of a throw would; the episode starts from that moving state (w = 0, the default, is the task
-    that is evaluated).
+    of a throw would; the episode starts from that moving state, with w > 1 sometimes in the
+    middle of the snap-back (w = 0, the default, is the task that is evaluated).
 
     ## Episode End
     Termination: the released mass reaches the ground plane, or the simulation diverges
@@ -159,7 +159,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
-    | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1) |
+    | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1.5) |
     | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array" or "depth_array" |
     | `width`                  | int   | `480`              | px    | render width |
     | `height`                 | int   | `480`              | px    | render height |
@@ -224,7 +224,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
-        self._wind_up = check_number("start_wind_up", start_wind_up, 0.0, 1.0, high_open=True)
+        self._wind_up = check_number("start_wind_up", start_wind_up, 0.0, 1.5, high_open=True)
         self._timestep = timestep
 
         # The model is built at the middle of the load range; resets change only the tip mass.

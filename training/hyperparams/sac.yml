@@ -24,9 +24,13 @@ SoftArmCatapult-v0:
   # make a policy that does not turn the clamp start turning it (a second run of this session,
   # gamma 0.998, shaping only: 80k steps, clamp speed ~0, never past 0.25 pi). The training
   # envs therefore start part of the way through the motor's wind-up (U(0, 0.95 alpha_s) at full
-  # speed), so that snaps and throws are met from the first episodes; the EvalCallback and every
-  # evaluation start from rest (start_wind_up = 0, the task).
-  train_env_kwargs: {start_wind_up: 0.95}
+  # speed; up to 1.2 alpha_s, so that ~1 start in 6 is in the middle of the snap-back), so that
+  # snaps and throws are met from the first episodes; the EvalCallback and every evaluation
+  # start from rest (start_wind_up = 0, the task). A fourth run (unshaped, wind-up to 0.95
+  # alpha_s) released in 15 of its first 40 episodes, mostly before the snap (mean 0.17 l, some
+  # backwards), then learned never to release within 26k steps: releases during a snap were too
+  # rare to be learned from.
+  train_env_kwargs: {start_wind_up: 1.2}
   # 5-step returns carry the landing reward (~30 steps after the release) back faster.
   n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.
