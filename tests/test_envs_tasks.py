@@ -150,3 +150,25 @@ def test_catapult_exploring_starts_wind_up_on_the_primary_branch():
         assert info["elastica_branch"] == 0  # not snapped yet
     assert max(angles) > 0.5 * u.snap_angle and min(angles) < 0.5 * u.snap_angle
     env.close()
+
+
+def test_catapult_fast_flight_lands_where_stepping_lands():
+    """fast_flight only regroups the same control steps: same landing, rewarded at the release."""
+    results = []
+    for fast in (False, True):
+        env = gym.make("SoftArmCatapult-v0", fast_flight=fast)
+        policy = ElasticaCatapultPolicy(env)
+        obs, _ = env.reset(seed=2)
+        steps, done = 0, False
+        while not done:
+            obs, r, term, trunc, info = env.step(policy(obs))
+            steps += 1
+            done = term or trunc
+            if fast and info["released"]:
+                assert term  # the release step is the landing step
+        results.append((info["landing_distance"], r, steps))
+        env.close()
+    (x_slow, r_slow, n_slow), (x_fast, r_fast, n_fast) = results
+    assert x_fast == pytest.approx(x_slow, abs=1e-9) and x_fast > 2.0
+    assert r_fast == pytest.approx(r_slow, abs=1e-3)  # only the control cost of the flight steps differs
+    assert n_fast < n_slow

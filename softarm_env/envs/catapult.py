@@ -29,6 +29,7 @@ from .base import (
 __all__ = ["SoftArmCatapultEnv"]
 
 _ENERGY_TABLE_POINTS = 41
+_MAX_FLIGHT_STEPS = 1000  # control steps (20 s at the defaults): a bound, flights last < 1 s
 
 
 @lru_cache(maxsize=64)
@@ -134,7 +135,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     middle of the snap-back (w = 0, the default, is the task that is evaluated).
 
     ## Episode End
-    Termination: the released mass reaches the ground plane, or the simulation diverges
+    Termination: the released mass reaches the ground plane (with `fast_flight`, in the step that
+    releases it: the flight is simulated inside that step), or the simulation diverges
     (`info["unstable"] = True`; the next reset recovers). Truncation: the time limit,
     `max_episode_steps` = 300 at registration (6 s with the default 0.02 s control step: the
     wind-up to alpha_s = 1.35 pi at full speed takes 2.1 s, the flight ~0.6 s).
@@ -160,6 +162,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
     | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1.5) |
+    | `fast_flight`            | bool  | `False`            | -     | simulate the whole flight inside the release step (training aid: the landing reward comes with the release decision) |
     | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array" or "depth_array" |
     | `width`                  | int   | `480`              | px    | render width |
     | `height`                 | int   | `480`              | px    | render height |
@@ -197,6 +200,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         ctrl_cost_weight: float = 0.001,
         reset_noise_scale: float = 0.05,
         start_wind_up: float = 0.0,
+        fast_flight: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -226,6 +230,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
         self._wind_up = check_number("start_wind_up", start_wind_up, 0.0, 1.5, high_open=True)
         self._timestep = timestep
+        if not isinstance(fast_flight, (bool, np.bool_)):
+            raise ValueError(f"fast_flight must be True or False, got {fast_flight!r}")
+        self._fast_flight = bool(fast_flight)
 
         # The model is built at the middle of the load range; resets change only the tip mass.
         r_mid = 0.5 * (lo + hi)
@@ -370,14 +377,34 @@ class SoftArmCatapultEnv(SoftArmEnv):
             dtype=np.float32,
         )
 
-    def _task_step(self, a):
-        self._update_features()
-        terms = dict.fromkeys(self._reward_keys, 0.0)
+    def _detect_landing(self):
+        """Landed between the previous and the current control step: interpolate the crossing."""
         if self._released and not self._landed and self._tip[1] <= self._ground_y:
             (x0, y0), (x1, y1) = self._prev_tip, self._tip
             frac = (y0 - self._ground_y) / (y0 - y1) if y0 > y1 else 1.0
             self._landing_x = float(x0 + (x1 - x0) * min(max(frac, 0.0), 1.0))
             self._landed = True
+
+    def _fly_to_the_ground(self):
+        """Simulate the free flight to the landing inside this step, control step by control step
+        (the same states and landing as stepping on; the clamp keeps its last command, which the
+        free mass does not feel)."""
+        for _ in range(_MAX_FLIGHT_STEPS):
+            self._detect_landing()
+            if self._landed or not np.all(np.isfinite(self._tip)):
+                return
+            self._prev_tip = self._tip
+            self.arm.step(self.frame_skip)
+            self._update_features()
+
+    def _task_step(self, a):
+        self._update_features()
+        terms = dict.fromkeys(self._reward_keys, 0.0)
+        was_landed = self._landed
+        if self._fast_flight and self._released:
+            self._fly_to_the_ground()
+        self._detect_landing()
+        if self._landed and not was_landed:
             terms["reward_distance"] = self._w_distance * self._landing_x / self._ell
         # One potential per shaping term, so that each is reported on its own.
         new = self._potential_parts()

@@ -29,8 +29,11 @@ SoftArmCatapult-v0:
   # start from rest (start_wind_up = 0, the task). A fourth run (unshaped, wind-up to 0.95
   # alpha_s) released in 15 of its first 40 episodes, mostly before the snap (mean 0.17 l, some
   # backwards), then learned never to release within 26k steps: releases during a snap were too
-  # rare to be learned from.
-  train_env_kwargs: {start_wind_up: 1.2}
+  # rare to be learned from. Two runs with wind-up to 1.2 alpha_s (release thresholds 0.5 and
+  # 0.9) learned the same within 20k steps. Hence also fast_flight: the flight is simulated
+  # inside the release step, so the landing distance is the immediate reward of the release
+  # decision instead of a reward ~30 steps later that the critic must bootstrap towards.
+  train_env_kwargs: {start_wind_up: 1.2, fast_flight: true}
   # 5-step returns carry the landing reward (~30 steps after the release) back faster.
   n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.
@@ -42,8 +45,9 @@ SoftArmCatapult-v0:
   # gamma 0.998, not 0.99: the snap throw lands ~170 steps into an episode, and at 0.99 its
   # 4 l is worth 4 * 0.99^170 = 0.72 at the start, barely more than releasing at once near
   # the rigid-arm optimum (0.9 l after ~45 steps: 0.57); a first run of this session (60k
-  # steps) settled there. At 0.998 the throw is worth 2.8 against 0.8.
-  gamma: 0.998
+  # steps) settled there. At 0.998 the throw is worth 2.8 against 0.8; with fast_flight (no
+  # flight steps) 0.995 gives 4 * 0.995^140 = 1.99 against 0.9 * 0.995^15 = 0.84.
+  gamma: 0.995
   tau: 0.005
   # One update per env step: on an idle core a SAC update costs a few ms, so the 1:4 ratio that
   # session 1's loaded machine forced is no longer needed.
