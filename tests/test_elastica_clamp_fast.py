@@ -143,3 +143,18 @@ def test_fast_bad_input():
         stable_branch_state(2.0, float("nan"))
     with pytest.raises(ValueError, match="branch"):
         stable_branch_state(2.0, 1.0, branch="other")
+
+
+def test_just_above_critical_load_converges_at_the_noise_floor():
+    """P/Pcr within 1e-7 of 1: Newton flickers on ~1e-11 rad of evaluation noise; the state is
+    still returned (scalar and vectorised paths) and agrees with the exact equilibrium."""
+    from softarm_env.elastica import stable_equilibrium
+
+    cases = [(1.0000000177836368, 0.8519584575078272), (1.0000000578620265, 1.0628404039932133)]
+    for r, a in cases:
+        st = stable_branch_state(r, a)
+        ref = stable_equilibrium(r, a)
+        assert abs(float(st.x) - ref.tip[0]) < 1e-8 and abs(float(st.y) - ref.tip[1]) < 1e-8
+    rs, As = np.array([c[0] for c in cases] + [2.0]), np.array([c[1] for c in cases] + [1.0])
+    vec = stable_branch_state(rs, As)
+    assert np.all(np.isfinite(vec.x)) and np.all(np.isfinite(vec.y))

@@ -161,6 +161,13 @@ def _solve(omega, targets, hi, curv, guess):
             return psi, x, y, res
         keep = ~done
         act, p, lo, hi, w, tg, cv = act[keep], new[keep], lo[keep], hi[keep], w[keep], tg[keep], cv[keep]
+    # Just above Pcr the closed form is evaluated with ~1e-11 rad of cancellation noise, on which
+    # Newton can flicker between two neighbours: accept them at that noise floor.
+    alpha, _, xa, ya = _fused(w, p)
+    r = alpha - tg
+    if np.all(np.abs(r) <= _RESIDUAL_TOL):
+        psi[act], x[act], y[act], res[act] = p, xa, ya, r
+        return psi, x, y, res
     raise RuntimeError("stable-branch Newton solve did not converge (please report this as a bug)")
 
 
@@ -186,6 +193,8 @@ def _solve_scalar(omega, target, hi, curv, guess):
         if abs(new - psi) < _NEWTON_TOL or hi - lo < _NEWTON_TOL or abs(res) <= _ROUNDING * (1.0 + target):
             return psi, x, y, res
         psi = new
+    if abs(res) <= _RESIDUAL_TOL:  # flicker on the evaluation noise just above Pcr (see _solve)
+        return psi, x, y, res
     raise RuntimeError("stable-branch Newton solve did not converge (please report this as a bug)")
 
 
