@@ -12,20 +12,30 @@ from pathlib import Path
 MODELS = Path(__file__).resolve().parent / "models"
 # (metric key, column title, format) per env; the targets of issue 6 next to them.
 COLUMNS = {
-    "SoftArmReach-v0": [("success_rate", "success rate", "{:.0%}"), ("mean_final_error", "final error [m]", "{:.4f}")],
+    "SoftArmReach-v0": [
+        ("success_rate", "success rate", "{:.0%}"),
+        ("mean_final_error", "final error [m]", "{:.4f}"),
+        ("optimal_mode.success_rate", "optimal mode: success rate", "{:.0%}"),
+        ("mean_length_error_vs_optimal", "optimal mode: mean abs(l - l*) / l*", "{:.3f}"),
+        ("optimal_mode.length_within_5_percent", "optimal mode: l within 5 % of l*", "{:.0%}"),
+    ],
     "SoftArmCatapult-v0": [("mean_landing_distance", "landing distance / l", "{:.2f}")],
     "SoftArmSleeve-v0": [("success_rate", "hold rate", "{:.0%}"), ("mean_final_error", "final abs(l/l0 - 1)", "{:.3f}")],
 }
 TARGETS = {
-    "SoftArmReach-v0": "success >= 90 %",
+    "SoftArmReach-v0": "success >= 90 %; optimal mode: l within 5 % of l*",
     "SoftArmCatapult-v0": ">= elastica_scripted and > rigid_arm",
     "SoftArmSleeve-v0": "hold >= 90 %",
 }
 
 
-def _cell(metrics, key, fmt):
-    v = metrics.get(key)
-    return "-" if v is None else fmt.format(v)
+def _lookup(metrics, key):
+    """``metrics[key]``; a dotted key reads a nested block ("optimal_mode.success_rate")."""
+    for part in key.split("."):
+        if not isinstance(metrics, dict) or part not in metrics:
+            return None
+        metrics = metrics[part]
+    return metrics
 
 
 def table(models=MODELS) -> str:
@@ -39,9 +49,10 @@ def table(models=MODELS) -> str:
         rows = [(f"{ev.get('algo', '?')} agent", ev)] + list(ev.get("baselines", {}).items())
         for name, m in rows:
             for key, title, fmt in cols:
-                if key in m:
+                v = _lookup(m, key)
+                if v is not None:
                     eps = m.get("episodes", ev["episodes"]) if name != "rigid_arm" else "analytic"
-                    lines.append(f"| {env_id} | {name} | {title} | {_cell(m, key, fmt)} | {eps} | {TARGETS[env_id]} |")
+                    lines.append(f"| {env_id} | {name} | {title} | {fmt.format(v)} | {eps} | {TARGETS[env_id]} |")
     return "\n".join(lines)
 
 
