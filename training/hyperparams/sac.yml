@@ -34,6 +34,11 @@ SoftArmCatapult-v0:
   # inside the release step, so the landing distance is the immediate reward of the release
   # decision instead of a reward ~30 steps later that the critic must bootstrap towards.
   train_env_kwargs: {start_wind_up: 1.2, fast_flight: true}
+  # A fixed, small entropy coefficient: with SAC's automatic one (0.03-0.1 here) the entropy
+  # bonus, paid for every step an episode lasts, made holding on worth more than any early
+  # throw, and the runs above learned never to release. 0.001 x ~2 nats x 250 steps ~ 0.5 l,
+  # less than a good throw (the run that used it is the shipped agent).
+  ent_coef: 0.001
   # 5-step returns carry the landing reward (~30 steps after the release) back faster.
   n_steps: 5
   # Observations mix angles, speeds and landing predictions of different scales.

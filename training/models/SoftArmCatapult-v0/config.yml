@@ -1,33 +1,32 @@
 env_id: SoftArmCatapult-v0
 algo: sac
 seed: 0
-timesteps: 150000
+timesteps: 1000000
 n_envs: 1
 vec_env: DummyVecEnv
 env_kwargs:
-  snap_shaping_weight: 1.0
-  energy_shaping_weight: 0.5
-  release_threshold: 0.9
-  shaping_gamma: 1.0
+  shaping_gamma: 0.995
+train_env_kwargs:
+  shaping_gamma: 0.995
+  start_wind_up: 1.2
+  fast_flight: true
 hyperparams:
-  n_timesteps: 150000
+  n_timesteps: 1000000
   policy: MlpPolicy
-  env_kwargs:
-    snap_shaping_weight: 1.0
-    energy_shaping_weight: 0.5
-    release_threshold: 0.9
-    shaping_gamma: 1.0
+  train_env_kwargs:
+    start_wind_up: 1.2
+    fast_flight: true
   n_steps: 5
   normalize:
     norm_obs: true
     norm_reward: false
   learning_rate: 0.0003
-  buffer_size: 200000
+  buffer_size: 300000
   batch_size: 256
-  learning_starts: 2000
-  gamma: 0.99
+  learning_starts: 5000
+  gamma: 0.995
   tau: 0.005
-  train_freq: 4
+  train_freq: 1
   gradient_steps: 1
   policy_kwargs:
     net_arch:
@@ -35,24 +34,26 @@ hyperparams:
     - 128
   eval_freq: 10000
   eval_episodes: 10
+  ent_coef: 0.001
 normalize:
   norm_obs: true
   norm_reward: false
-  gamma: 0.99
+  gamma: 0.995
 eval_freq: 10000
 eval_episodes: 10
 command: training/train.py --env SoftArmCatapult-v0 --algo sac --seed 0 --max-minutes
-  22 --log-folder training/logs
-started: '2026-12-13T23:45:09'
+  55 --hyperparams ent_coef=0.001 --log-folder /work/runs/logs_A --ship /work/runs/ship_A/SoftArmCatapult-v0
+  --ship-best --final-eval 100 --no-progress
+started: '2026-12-14T02:02:56'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
+trained_timesteps: 103937
+stopped_by_hand: after ~32 min of the 55-min budget, once the evaluation return had
+  been flat at 4.36-4.39 for 60k steps (to free the CPU)
 shipped_checkpoint:
-  file: best_model.zip of the run (EvalCallback best, eval seeds 10000+)
-  timesteps: 50000
-  eval_return: 4.352307099999999
-wall_time_s: 660.0
-note: run stopped by hand at ~75k steps (collapsed to immediate release, see RESULTS.md);
-  shipped the best EvalCallback checkpoint
+  file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
+  timesteps: 100000
+  eval_return: 4.3987842

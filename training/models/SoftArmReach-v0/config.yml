@@ -1,52 +1,60 @@
 env_id: SoftArmReach-v0
 algo: sac
 seed: 0
-timesteps: 200000
+timesteps: 1000000
 n_envs: 1
 vec_env: DummyVecEnv
 env_kwargs:
+  target_mode: mixed
+  shaping_gamma: 0.99
+train_env_kwargs:
+  target_mode: mixed
   shaping_gamma: 0.99
 hyperparams:
-  n_timesteps: 200000
+  n_timesteps: 1000000
   policy: MlpPolicy
+  env_kwargs:
+    target_mode: mixed
   n_steps: 3
   normalize:
     norm_obs: true
     norm_reward: false
   learning_rate: 0.0003
-  buffer_size: 200000
+  buffer_size: 300000
   batch_size: 256
   learning_starts: 2000
   gamma: 0.99
   tau: 0.005
-  train_freq: 4
+  train_freq: 1
   gradient_steps: 1
+  target_entropy: -4.0
   policy_kwargs:
     net_arch:
     - 128
     - 128
   eval_freq: 10000
-  eval_episodes: 5
+  eval_episodes: 10
 normalize:
   norm_obs: true
   norm_reward: false
   gamma: 0.99
 eval_freq: 10000
-eval_episodes: 5
+eval_episodes: 10
 command: training/train.py --env SoftArmReach-v0 --algo sac --seed 0 --max-minutes
-  44 --log-folder training/logs
-started: '2026-12-13T23:29:45'
+  55 --log-folder /work/runs/logs --ship /work/runs/ship/SoftArmReach-v0 --ship-best
+  --final-eval 100 --no-progress
+started: '2026-12-14T01:40:02'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
-wall_time_s: 2457.3
-trained_timesteps: 200000
-max_minutes: 44.0
-stopped_by_wall_clock: false
-finished: '2026-12-14T00:10:46'
+wall_time_s: 3300.0
+trained_timesteps: 138641
+max_minutes: 55.0
+stopped_by_wall_clock: true
+finished: '2026-12-14T02:35:05'
 shipped_checkpoint:
   file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
-  timesteps: 160000
-  eval_return: -19.0093448
+  timesteps: 120000
+  eval_return: -47.1127208
