@@ -61,6 +61,21 @@ def _child_echo(conn):
         conn.send(1)
 
 
+def _round_trips(here, n, warmup, polling=False):
+    """Wall seconds per send/recv round trip over ``here`` (after ``warmup`` untimed ones)."""
+    for _ in range(warmup):
+        here.send(1)
+        here.recv()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        here.send(1)
+        if polling:
+            while not here.poll(0):
+                pass
+        here.recv()
+    return (time.perf_counter() - t0) / n
+
+
 def pipe_costs(env_id, n=300):
     """(parent CPU us per env.step, {mode: (child CPU us per step, extra round-trip us)}, empty round trip us)."""
     import numpy as np
@@ -81,17 +96,7 @@ def pipe_costs(env_id, n=300):
         here, there = ctx.Pipe()
         p = ctx.Process(target=_child_steps, args=(env_id, there))
         p.start()
-        for _ in range(20):
-            here.send(1)
-            here.recv()
-        t0 = time.perf_counter()
-        for _ in range(n):
-            here.send(1)
-            if mode == "polling":
-                while not here.poll(0):
-                    pass
-            here.recv()
-        wall = (time.perf_counter() - t0) / n
+        wall = _round_trips(here, n, 20, polling=mode == "polling")
         here.send(None)
         child_cpu = here.recv()
         p.join()
@@ -99,14 +104,7 @@ def pipe_costs(env_id, n=300):
     here, there = ctx.Pipe()
     p = ctx.Process(target=_child_echo, args=(there,))
     p.start()
-    for _ in range(50):
-        here.send(1)
-        here.recv()
-    t0 = time.perf_counter()
-    for _ in range(n):
-        here.send(1)
-        here.recv()
-    echo = 1e6 * (time.perf_counter() - t0) / n
+    echo = 1e6 * _round_trips(here, n, 50)
     here.send(None)
     p.join()
     return parent, out, echo

@@ -48,19 +48,13 @@ def install_baseline(src: pathlib.Path, dest: pathlib.Path) -> str:
 def paired(env_id, packages, steps, reps, seed=0):
     import mujoco
 
-    from softarm_env.bench.envs import random_actions
+    from softarm_env.bench.envs import random_actions, record_states
 
     mod, cls = CLASSES[env_id]
     envs = {p: getattr(importlib.import_module(f"{p}.envs.{mod}"), cls)() for p in packages}
     ref = envs["softarm_env"]
     acts = random_actions(env_id, ref.action_space, np.random.default_rng(seed), steps)
-    ref.reset(seed=seed)
-    states = []
-    for a in acts:
-        states.append(ref.arm.save_state())
-        _, _, term, trunc, _ = ref.step(a)
-        if term or trunc:
-            ref.reset()
+    states = record_states(ref, acts, seed)
     for e in envs.values():
         e.reset(seed=seed)
     cpu = time.thread_time

@@ -47,6 +47,7 @@ __all__ = [
     "env_ids",
     "random_actions",
     "env_throughput",
+    "record_states",
     "step_overhead",
     "elastica_timer",
     "vector_scaling",
@@ -192,6 +193,19 @@ def elastica_timer(env):
             object.__delattr__(obj, meth)
 
 
+def record_states(env, actions, seed):
+    """The arm state before each of ``actions`` in a seeded rollout of the unwrapped ``env``
+    (reset at episode ends), so that single steps can be replayed and timed from them."""
+    env.reset(seed=seed)
+    states = []
+    for a in actions:
+        states.append(env.arm.save_state())
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            env.reset()
+    return states
+
+
 def step_overhead(env_id, n_steps=200, seed=0):
     """Dict: overhead_ratio, env_step_ms, raw_step_ms (medians), elastica_fraction, elastica_us, frame_skip."""
     import gymnasium as gym
@@ -200,13 +214,7 @@ def step_overhead(env_id, n_steps=200, seed=0):
     env = gym.make(env_id).unwrapped
     rng = np.random.default_rng(seed)
     actions = random_actions(env_id, env.action_space, rng, n_steps)
-    env.reset(seed=seed)
-    states = []
-    for a in actions:
-        states.append(env.arm.save_state())
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
+    states = record_states(env, actions, seed)
     m, d, fs = env.model, env.data, env.frame_skip
     # CPU time of this thread, not wall time: on a shared machine the process is descheduled at
     # random, which inflates wall times by up to 3x at random; CPU time counts only the work.
