@@ -104,8 +104,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
       at a terminal state (Ng et al. 1999: it does not change the optimal policy when
       `shaping_gamma` equals the agent's discount). Potentials, all non-negative (snap and
       energy at most their weight) before the release and frozen at their release values
-      during the flight (so the release itself pays
-      nothing and holding on earns no survival bonus): landing `landing_shaping_weight`
+      during the flight (so the release itself pays nothing and holding on earns no survival
+      bonus): landing `landing_shaping_weight`
       max(x_pred, 0) / l (x_pred the ballistic landing point of the mass if released now; frozen
       it is the landing point); snap `snap_shaping_weight` min(max(alpha, 0), alpha_s) / alpha_s,
       the progress of the wind-up towards the snap angle (thesis ch. 4); energy
@@ -169,7 +169,10 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `camera_name`            | str   | `"side"`           | -     | camera for rgb_array ("side" fixed, "track" follows the mass) |
 
     ## Version History
-    * v0: initial version (flex rod, 12 elements, 2 ms physics step, 20 ms control step).
+    * v0: initial version (flex rod, 12 elements, 2 ms physics step, 20 ms control step). Revised
+      before the first release: the release needs a sustained command (observation 15 added),
+      300-step episodes, non-negative shaping potentials frozen in flight and off by default,
+      and the training aids `start_wind_up` and `fast_flight`.
     """
 
     _reward_keys = (

@@ -177,7 +177,8 @@ class SoftArmReachEnv(SoftArmEnv):
 
     ## Version History
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
-      step, 20 ms control step).
+      step, 20 ms control step). Revised before the first release: `target_mode="mixed"` and the
+      reward terms reward_proximity and reward_settle.
     """
 
     _reward_keys = ("reward_distance", "reward_shaping", "reward_proximity", "reward_settle", "reward_ctrl", "reward_success")
