@@ -59,7 +59,7 @@ class ElasticaCatapultPolicy:
 
     def __init__(self, env, speed=1.0, min_landing=1.0):
         self._sl = env.unwrapped._obs_slices
-        self._lead = env.unwrapped._release_hold - 1
+        self._lead = env.unwrapped.release_hold_steps - 1
         self.speed = float(speed)
         self.min_landing = float(min_landing)
         self.reset()

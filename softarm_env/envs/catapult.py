@@ -306,6 +306,11 @@ class SoftArmCatapultEnv(SoftArmEnv):
     def max_clamp_speed(self):
         return self._max_speed
 
+    @property
+    def release_hold_steps(self):
+        """Consecutive commanding steps (action[1] > release_threshold) that release the mass."""
+        return self._release_hold
+
     def _set_load_ratio(self, r):
         set_tip_mass(self.arm, r * self._pcr / self._g)
         self._load_ratio = r
