@@ -158,3 +158,16 @@ def test_just_above_critical_load_converges_at_the_noise_floor():
     rs, As = np.array([c[0] for c in cases] + [2.0]), np.array([c[1] for c in cases] + [1.0])
     vec = stable_branch_state(rs, As)
     assert np.all(np.isfinite(vec.x)) and np.all(np.isfinite(vec.y))
+
+
+def test_steep_branch_near_the_largest_load_is_not_taken_for_the_fold():
+    """At P/Pcr ~ 25 and small alpha, d alpha / d psi ~ 1e3: the converged residual (~1e-9 rad)
+    is one psi-ulp, not a missing equilibrium (it used to raise 'past the snap-back fold')."""
+    r = 24.905121433679867
+    alphas = np.linspace(-3.0, 3.0, 401)
+    vec = stable_branch_state(np.full_like(alphas, r), alphas)
+    for a in (-0.8076712422992741, 0.8076712422992741):
+        st = stable_branch_state(r, a)
+        ref = stable_equilibrium(r, a)
+        assert abs(float(st.x) - ref.tip[0]) < 1e-8 and abs(float(st.y) - ref.tip[1]) < 1e-8
+    assert np.all(np.isfinite(vec.x))

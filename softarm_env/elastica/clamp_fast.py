@@ -51,7 +51,7 @@ _MAX_ITER = 60
 _FOLD_SLACK = 1e-6
 # Up to this far past the exact fold angle alpha(psi_s) the fold state itself is returned.
 _PAST_FOLD_TOL = 1e-9
-_RESIDUAL_TOL = 1e-9
+_RESIDUAL_TOL = 1e-9  # [rad] of alpha where d alpha / d psi <= 1; times the slope where steeper
 _ROUNDING = 4.0 * np.finfo(float).eps  # alpha residual that is rounding noise [rad per rad]
 
 
@@ -396,8 +396,9 @@ def _state_scalar(r: float, alpha: float, branch: str):
     if a <= 0.0:
         psi, x, y = 0.0, 0.0, -1.0
     else:
-        psi, x, y, res = _solve_scalar(0.5 * PI * math.sqrt(r), a, hi, curv, guess)
-        if abs(res) > _RESIDUAL_TOL:
+        w = 0.5 * PI * math.sqrt(r)
+        psi, x, y, res = _solve_scalar(w, a, hi, curv, guess)
+        if abs(res) > _RESIDUAL_TOL * max(1.0, abs(_fused_scalar(w, psi)[1])):
             raise _past_fold(r, alpha, alpha_s, branch)
     if neg != back:
         x = -x
@@ -479,8 +480,15 @@ def stable_branch_state(load_ratio, alpha, branch: str = "primary") -> BranchSta
         col_high = (1.0 - np.sqrt(np.maximum(1.0 - a / alpha_s, 0.0))) * (_N_COLS - 1)
     guess = np.where(low, _bilinear(t.low, r * t.low_scale, col_low), _bilinear(t.high, hpos, np.nan_to_num(col_high)))
     straight = a <= 0.0
-    psi, x, y, res = _solve(0.5 * PI * np.sqrt(r), np.where(straight, 1e-300, a), hi, curv, guess)
+    w = 0.5 * PI * np.sqrt(r)
+    psi, x, y, res = _solve(w, np.where(straight, 1e-300, a), hi, curv, guess)
     unmet = ~straight & (np.abs(res) > _RESIDUAL_TOL)
+    if unmet.any():
+        # Where alpha(psi) is steep (large loads, small tip angles) one psi-ulp moves alpha by
+        # more than 1e-9 rad: judge the residual against the slope there (the fold has slope 0).
+        i = np.flatnonzero(unmet)
+        slope = _fused(w[i], psi[i])[1]
+        unmet[i] = np.abs(res[i]) > _RESIDUAL_TOL * np.maximum(1.0, np.abs(slope))
     if unmet.any():
         i = int(np.flatnonzero(unmet)[0])
         raise _past_fold(r[i], alpha_in[i], alpha_s[i], branch)
