@@ -84,6 +84,11 @@ SoftArmReach-v0:
   # default target entropy (-dim A = -2) settled at ~5 cm. A lower target entropy lets the
   # training policy become precise enough to meet the success condition it is rewarded for.
   target_entropy: -4.0
+  # A fixed, small entropy coefficient, as for the Catapult: the automatic one (~0.006 here)
+  # kept the training policy too noisy to stop at a target; with 0.0005 a 28-minute run reached
+  # 50 % evaluation success (10 episodes) where the 55-minute automatic one peaked at 20 %.
+  # (target_entropy is then unused.)
+  ent_coef: 0.0005
   policy_kwargs: {net_arch: [128, 128]}
   eval_freq: 10000
   # 200-step episodes: 10 evaluation episodes keep the EvalCallback at a few % of the hour.
