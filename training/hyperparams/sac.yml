@@ -86,7 +86,7 @@ SoftArmReach-v0:
   target_entropy: -4.0
   # A fixed, small entropy coefficient, as for the Catapult: the automatic one (~0.006 here)
   # kept the training policy too noisy to stop at a target; with 0.0005 a 28-minute run reached
-  # 50 % evaluation success (10 episodes) where the 55-minute automatic one peaked at 20 %.
+  # 50-70 % evaluation success (10 episodes) where the 55-minute automatic one peaked at 20 %.
   # (target_entropy is then unused.)
   ent_coef: 0.0005
   policy_kwargs: {net_arch: [128, 128]}
