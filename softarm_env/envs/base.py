@@ -33,6 +33,7 @@ What lives here, and why it is common:
 
 from __future__ import annotations
 
+import functools
 import importlib.resources
 import math
 import pathlib
@@ -271,14 +272,10 @@ class BranchTipGrid:
         return (-x if alpha < 0.0 else x), y
 
 
-_BRANCH_TIP_GRID = []
-
-
+@functools.lru_cache(maxsize=None)
 def branch_tip_grid():
     """The process-wide :class:`BranchTipGrid` (built on first use)."""
-    if not _BRANCH_TIP_GRID:
-        _BRANCH_TIP_GRID.append(BranchTipGrid())
-    return _BRANCH_TIP_GRID[0]
+    return BranchTipGrid()
 
 
 def set_tip_mass(arm, mass):

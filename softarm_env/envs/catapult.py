@@ -232,7 +232,6 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
         self._wind_up = check_number("start_wind_up", start_wind_up, 0.0, 1.5, high_open=True)
-        self._timestep = timestep
         if not isinstance(fast_flight, (bool, np.bool_)):
             raise ValueError(f"fast_flight must be True or False, got {fast_flight!r}")
         self._fast_flight = bool(fast_flight)
@@ -327,7 +326,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         if self._wind_up > 0.0 and math.isfinite(self._alpha_s):
             turn = float(self.np_random.uniform(0.0, self._wind_up * self._alpha_s))  # U(0, w alpha_s) rad
             self.arm.set_clamp_target(self._max_speed)
-            self.arm.step(int(round(turn / (self._max_speed * self._timestep))))
+            self.arm.step(int(round(turn / (self._max_speed * self.arm.timestep))))
         self._released = False
         self._landed = False
         self._release_count = 0

@@ -395,13 +395,13 @@ class SoftArmReachEnv(SoftArmEnv):
         self._pred = np.array([px * self._ell, py * self._ell])
         self._branch = k
         self._dist = float(np.hypot(*(self._tip - self._target)))
+        self._speed = float(np.hypot(*self._vel))
 
     def _potential(self):
         return -float(np.hypot(*(self._pred - self._target))) / self._ell_ref
 
     def _proximity(self):
-        speed = math.hypot(self._vel[0], self._vel[1])
-        return math.exp(-self._dist / self._prox_scale - speed / self._prox_speed)
+        return math.exp(-self._dist / self._prox_scale - self._speed / self._prox_speed)
 
     def _observe(self):
         L = self._ell_ref
@@ -429,7 +429,7 @@ class SoftArmReachEnv(SoftArmEnv):
 
     def _task_step(self, a):
         self._update_features()
-        speed = float(np.hypot(*self._vel))
+        speed = self._speed
         success = self._dist < self._tol and speed < self._v_tol
         terminated = success and self._terminate_on_success
         phi_new = 0.0 if terminated else self._potential()
