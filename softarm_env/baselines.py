@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from .envs.reach import SETPOINT_ANGLE
+
 __all__ = [
     "ElasticaCatapultPolicy",
     "ElasticaReachPolicy",
@@ -148,7 +150,8 @@ class ElasticaReachPolicy:
     target, also in ``info``). Feedback (``feedback=True``): the measured tip error e = target - tip
     is integrated into corrections of the commanded angle (tangential part / r) and length (radial
     part), because a longer arm mostly moves the tip outwards and a turn mostly moves it around.
-    Commands are proportional and saturated at the motor limits. Stateful: ``reset()`` per episode.
+    Commands are proportional and saturated at the motor limits (in the env's ``action_mode="setpoint"``
+    the commanded configuration itself, which the env's servo tracks). Stateful: ``reset()`` per episode.
     """
 
     def __init__(self, env, angle_gain=3.0, length_gain=20.0, feedback=True, integral_gain=1.5):
@@ -184,6 +187,8 @@ class ElasticaReachPolicy:
         a_cmd = alpha_t + self._da
         l_min, l_max = u.length_range
         l_cmd = min(max(ell_t + self._dl, l_min), l_max)
+        if u.action_mode == "setpoint":  # the env's own servo (gains setpoint_gains) tracks the commands
+            return np.clip([a_cmd / SETPOINT_ANGLE, 2.0 * (l_cmd - l_min) / (l_max - l_min) - 1.0], -1.0, 1.0).astype(np.float32)
         a0 = np.clip(self.angle_gain * (a_cmd - alpha) / u._w_speed, -1.0, 1.0)
         a1 = np.clip(self.length_gain * (l_cmd - ell) / u._v_feed, -1.0, 1.0)
         return np.array([a0, a1], dtype=np.float32)

@@ -27,6 +27,9 @@ from .base import (
 __all__ = ["SoftArmReachEnv", "optimal_arm_table"]
 
 TARGET_MODES = ("workspace", "optimal", "mixed")
+ACTION_MODES = ("velocity", "setpoint")
+# Clamp setpoints span +-1.25 pi: the optimal arms of eq. (5.9) turn the clamp up to 1.19 pi (phi = 3 pi/4).
+SETPOINT_ANGLE = 1.25 * math.pi
 _N_OPTIMAL_NODES = 11
 
 
@@ -69,12 +72,24 @@ class SoftArmReachEnv(SoftArmEnv):
     vertical, counterclockwise. L = `length_range`[1] is the length unit of the observations.
 
     ## Action Space
-    `Box(-1, 1, (2,), float32)`.
+    `Box(-1, 1, (2,), float32)`. Both motors are velocity servos limited to `max_clamp_speed` and
+    `max_feed_speed`; `action_mode` decides what the agent commands them.
+
+    `action_mode="velocity"` (default): the speeds themselves.
 
     | Num | Action      | Min | Max | Actuator    | Scaling (unit) |
     |-----|-------------|-----|-----|-------------|----------------|
     | 0   | clamp speed | -1  | 1   | clamp_motor | velocity servo target a0 `max_clamp_speed` (rad/s) |
     | 1   | feed speed  | -1  | 1   | feed_motor  | velocity servo target a1 `max_feed_speed` (m/s), cut to keep l in `length_range` |
+
+    `action_mode="setpoint"`: where the motors should go; a proportional servo of this env turns
+    the setpoint into the speed command, saturated at the same limits (so the physics, the speed
+    limits and the snap-back are those of the velocity mode).
+
+    | Num | Action         | Min | Max | Actuator    | Scaling (unit) |
+    |-----|----------------|-----|-----|-------------|----------------|
+    | 0   | clamp setpoint | -1  | 1   | clamp_motor | alpha_c = 1.25 pi a0 (rad); speed = clip(`setpoint_gains`[0] (alpha_c - alpha), +-`max_clamp_speed`) |
+    | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
     `Box(-inf, inf, (20,), float32)`; `env.observation_structure` gives the slices in this order.
@@ -95,8 +110,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
 
     ## Rewards
-    reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_ctrl +
-    reward_success (all in `info`; their sum is the reward exactly).
+    reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_length +
+    reward_ctrl + reward_success (all in `info`; their sum is the reward exactly).
 
     - *reward_distance*: `-distance_weight` |tip - target| / L.
     - *reward_shaping*: potential-based, `shaping_weight` (`shaping_gamma` Phi(s') - Phi(s)) with
@@ -114,6 +129,12 @@ class SoftArmReachEnv(SoftArmEnv):
       potential-based terms it changes the advantages (those cannot: Ng et al. 1999), so that
       stopping at the target pays before the success bonus has ever been seen; it is <= 0, so
       hovering near the target never pays more than succeeding.
+    - *reward_length*: optimal-mode targets only (0 for workspace targets), `-length_weight`
+      |l - l*| / l*, with l* the optimal arm length of eq. (5.9) for the target's direction. The
+      reach is flat in l at its maximum: a 5 % change of l costs 0.6-0.8 mm of reach, and arms
+      13 % away from l* still reach a target at 0.98 r_max within the 1 cm tolerance
+      (`tests/test_envs_reach_optimal.py`), so a reward on the tip position alone cannot ask for
+      the optimal length; this term poses the task "reach the target with the optimal arm".
     - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
     - *reward_success*: `success_bonus` at every step that meets the success condition (once, if
       `terminate_on_success`).
@@ -157,6 +178,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | `terminate_on_success` | bool  | `True`                                   | -     | end the episode at success |
     | `max_clamp_speed`      | float | `2.0`                                    | rad/s | clamp motor speed limit |
     | `max_feed_speed`       | float | `0.2`                                    | m/s   | feed motor speed limit |
+    | `action_mode`          | str   | `"velocity"`                             | -     | "velocity" (motor speeds) or "setpoint" (motor positions, see Action Space) |
+    | `setpoint_gains`       | tuple | `(3.0, 20.0)`                            | 1/s   | proportional gains of the setpoint servo (clamp, feed) |
     | `tip_damping_ratio`    | float | `0.5`                                    | -     | zeta of the tip damper of eq. (12.3) |
     | `frame_skip`           | int   | `10`                                     | -     | physics steps per control step |
     | `timestep`             | float | `0.002`                                  | s     | physics step |
@@ -166,6 +189,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `proximity_scale`      | float | `0.02`                                   | m     | length scale of the proximity potential |
     | `proximity_speed_scale` | float | `0.1`                                   | m/s   | speed scale of the proximity potential |
     | `settle_weight`        | float | `0.1`                                    | -     | weight of the speed penalty near the target |
+    | `length_weight`        | float | `0.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -177,11 +201,13 @@ class SoftArmReachEnv(SoftArmEnv):
 
     ## Version History
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
-      step, 20 ms control step). Revised before the first release: `target_mode="mixed"` and the
-      reward terms reward_proximity and reward_settle.
+      step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
+      reward terms reward_proximity, reward_settle and reward_length, and `action_mode`.
     """
 
-    _reward_keys = ("reward_distance", "reward_shaping", "reward_proximity", "reward_settle", "reward_ctrl", "reward_success")
+    _reward_keys = (
+        "reward_distance", "reward_shaping", "reward_proximity", "reward_settle", "reward_length", "reward_ctrl", "reward_success"
+    )
 
     def __init__(
         self,
@@ -198,6 +224,8 @@ class SoftArmReachEnv(SoftArmEnv):
         terminate_on_success: bool = True,
         max_clamp_speed: float = 2.0,
         max_feed_speed: float = 0.2,
+        action_mode: str = "velocity",
+        setpoint_gains: tuple = (3.0, 20.0),
         tip_damping_ratio: float = 0.5,
         frame_skip: int = 10,
         timestep: float = 0.002,
@@ -207,6 +235,7 @@ class SoftArmReachEnv(SoftArmEnv):
         proximity_scale: float = 0.02,
         proximity_speed_scale: float = 0.1,
         settle_weight: float = 0.1,
+        length_weight: float = 0.0,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -237,6 +266,13 @@ class SoftArmReachEnv(SoftArmEnv):
         self._terminate_on_success = bool(terminate_on_success)
         self._w_speed = check_number("max_clamp_speed", max_clamp_speed, 0.0, 100.0, low_open=True)
         self._v_feed = check_number("max_feed_speed", max_feed_speed, 0.0, 100.0, low_open=True)
+        self._setpoint = check_choice("action_mode", action_mode, ACTION_MODES) == "setpoint"
+        try:
+            k_clamp, k_feed = setpoint_gains
+        except (TypeError, ValueError):
+            raise ValueError(f"setpoint_gains must be a pair (clamp, feed) [1/s], got {setpoint_gains!r}") from None
+        self._k_clamp = check_number("setpoint_gains[0]", k_clamp, 0.0, 1e4, low_open=True)
+        self._k_feed = check_number("setpoint_gains[1]", k_feed, 0.0, 1e4, low_open=True)
         zeta = check_number("tip_damping_ratio", tip_damping_ratio, 0.0, 10.0)
         check_number("timestep", timestep, 0.0, 0.05, low_open=True)
         self._w_dist = check_number("distance_weight", distance_weight, 0.0)
@@ -245,6 +281,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._prox_scale = check_number("proximity_scale", proximity_scale, 0.0, low_open=True)
         self._prox_speed = check_number("proximity_speed_scale", proximity_speed_scale, 0.0, low_open=True)
         self._w_settle = check_number("settle_weight", settle_weight, 0.0)
+        self._w_length = check_number("length_weight", length_weight, 0.0)
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -294,6 +331,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._branch = 0
         self._target = np.zeros(2)
         self._opt = (0.0, l_mid)
+        self._optimal_target = False
         self._phi = 0.0
         self._psi = 0.0
         self._init_base(
@@ -329,6 +367,11 @@ class SoftArmReachEnv(SoftArmEnv):
         return self._target.copy()
 
     @property
+    def action_mode(self):
+        """"velocity" or "setpoint" (see Action Space)."""
+        return "setpoint" if self._setpoint else "velocity"
+
+    @property
     def length_range(self):
         return self._length_range
 
@@ -352,12 +395,14 @@ class SoftArmReachEnv(SoftArmEnv):
             st = stable_branch_state(r, alpha)
             self._target = np.array([side * float(st.x) * ell, float(st.y) * ell])
             self._opt = (side * alpha, ell)
+            self._optimal_target = False
         else:
             phi = float(rng.uniform(*self._phi_range))  # phi ~ U(optimal_phi_range)
             lengths, radii, alphas = optimal_arm_table(*self._phi_range)
             radius = (1.0 - self._margin) * float(radii(phi)) * self._load_length
             self._target = np.array([side * radius * math.sin(phi), -radius * math.cos(phi)])
             self._opt = (side * float(alphas(phi)), float(lengths(phi)) * self._load_length)
+            self._optimal_target = True
 
     def _reset_task(self):
         rng = self.np_random
@@ -373,11 +418,19 @@ class SoftArmReachEnv(SoftArmEnv):
         self._psi = self._proximity()
 
     def _apply_action(self, a):
-        self.arm.set_clamp_target(a[0] * self._w_speed)
         ell = self.arm.outer_length()
         dt = self.dt
         l_min, l_max = self._length_range
-        v = min(max(a[1] * self._v_feed, (l_min - ell) / dt), (l_max - ell) / dt)
+        if self._setpoint:
+            w = self._k_clamp * (a[0] * SETPOINT_ANGLE - self.arm.clamp_angle())
+            w = min(max(w, -self._w_speed), self._w_speed)
+            v = self._k_feed * (l_min + 0.5 * (a[1] + 1.0) * (l_max - l_min) - ell)
+            v = min(max(v, -self._v_feed), self._v_feed)
+        else:
+            w = a[0] * self._w_speed
+            v = a[1] * self._v_feed
+        self.arm.set_clamp_target(w)
+        v = min(max(v, (l_min - ell) / dt), (l_max - ell) / dt)
         self.arm.set_feed_target(v)
         # Tip damper c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at 0.05 l_max.
         ell_d = max(ell, 0.05 * l_max)
@@ -439,6 +492,7 @@ class SoftArmReachEnv(SoftArmEnv):
             "reward_shaping": self._w_shape * (self._gamma * phi_new - self._phi),
             "reward_proximity": self._w_prox * (self._gamma * psi_new - self._psi),
             "reward_settle": -self._w_settle * math.exp(-self._dist / self._prox_scale) * speed / self._prox_speed,
+            "reward_length": -self._w_length * abs(self._ell - self._opt[1]) / self._opt[1] if self._optimal_target else 0.0,
             "reward_ctrl": -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
             "reward_success": self._bonus if success else 0.0,
         }

@@ -1,0 +1,152 @@
+"""The restructured env steps (issue 7) give bit for bit what the code before them gave.
+
+Long seeded rollouts through ``gym.make`` (time limits, resets, throws and landings, injection
+and ejection) are reduced to a SHA-256 of everything an agent or a logger sees: the observation
+bytes, the reward's bits, terminated/truncated, and every info key with its value's type and
+exact bits (arrays: dtype, shape, bytes; floats: ``float.hex``), reset infos included. The
+digests below were recorded with the tree before the speed-ups of session 3 (HEAD b443663), so
+any change of a value, a type or a key fails here.
+
+MuJoCo's arithmetic is only reproducible on the same floating-point platform, so the digests are
+checked only where a raw-physics fingerprint (bare ``mj_step`` calls of the same models) matches
+the one recorded beside them; elsewhere the test is skipped, saying so.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import struct
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import softarm_env  # noqa: F401  (registers the ids)
+
+# Recorded with HEAD b443663 (the tree before session 3's changes), x86_64, mujoco 4.0.1, numpy 2.4.
+PHYSICS_FINGERPRINT = "43d9aea9ed3c84df17ba34790b82e0e1827c4c2dc98308b94f698853c5b0b1d7"
+DIGESTS = {  # case: (digest, episode ends)
+    "catapult": ("0451fb2b7059d57c41e84f6bd87d0ff566d9f84546858a82d38fbe042eeb8b67", 80),
+    "catapult_aids": ("79a68258224bd0ab8398cd1310f4e98a086785f1f46246c2c2b416eec193f11c", 23),
+    "catapult_ratios": ("81c7a3e92d9779e41f6d868acfafb45087cee0dd64bc786e6c9a1b67f69b4e19", 17),
+    "sleeve": ("dbbab2ca5dc29dcd8267d3de3ff1644c83986f45f9bb2eea34397e7f9676d710", 32),
+    "sleeve_wide": ("ba41da55696f487aa087a2a0d2efbb0d1327594f52921bb35ef8ff4027956a5c", 11),  # one divergence
+    "catapult_long": ("4fe52bae0cd24dc5c751e3014ab992ffa1125c0a330581415ec6ac127230bf60", 320),
+    "sleeve_long": ("13dcbfc0db401b6ace0ed6afbbbf6a1fcf58b07f8e3837d5a9bcf399198c7820", 138),
+}
+
+CASES = {
+    # case: (env id, env kwargs, steps, seed)
+    "catapult": ("SoftArmCatapult-v0", {}, 1500, 3),
+    "catapult_aids": (
+        "SoftArmCatapult-v0",
+        dict(fast_flight=True, start_wind_up=1.2, landing_shaping_weight=0.5, snap_shaping_weight=0.3, energy_shaping_weight=0.2),
+        150,
+        4,
+    ),
+    "catapult_ratios": ("SoftArmCatapult-v0", dict(load_ratio_range=(0.5, 8.0), snap_shaping_weight=0.3), 400, 6),
+    "sleeve": ("SoftArmSleeve-v0", {}, 1500, 5),
+    "sleeve_wide": ("SoftArmSleeve-v0", dict(p_range=(0.5, 6.0), length_limits=(0.1, 1.95)), 400, 8),
+}
+SLOW_CASES = {
+    "catapult_long": ("SoftArmCatapult-v0", {}, 6000, 13),
+    "sleeve_long": ("SoftArmSleeve-v0", {}, 6000, 15),
+}
+
+
+def _feed(h, value):
+    """Hash one value with its type and exact bits (recursing into dicts, lists and tuples)."""
+    h.update(type(value).__name__.encode())
+    if isinstance(value, np.ndarray):
+        h.update(str(value.dtype).encode() + str(value.shape).encode() + np.ascontiguousarray(value).tobytes())
+    elif isinstance(value, (bool, np.bool_, int, np.integer, str)):
+        h.update(repr(value).encode())
+    elif isinstance(value, (float, np.floating)):
+        h.update(struct.pack("<d", float(value)))
+    elif isinstance(value, dict):
+        for k in sorted(value):
+            h.update(k.encode())
+            _feed(h, value[k])
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            _feed(h, v)
+    elif value is None:
+        h.update(b"None")
+    else:
+        raise TypeError(f"no digest for {type(value)}")
+
+
+def _actions(env_id, space, rng, n):
+    a = rng.uniform(-1.0, 1.0, (n,) + space.shape).astype(np.float32)
+    if env_id.startswith("SoftArmCatapult"):
+        # sustained release commands in about one step of 40, so that throws, flights and
+        # landings all occur; the clamp command keeps winding up for long stretches
+        a[:, 1] = np.where(rng.random(n) < 0.025, 1.0, np.where(rng.random(n) < 0.5, 0.95, -1.0))
+        a[:, 0] = np.where(rng.random(n) < 0.7, 1.0, a[:, 0])
+    return a
+
+
+def rollout_digest(case):
+    """SHA-256 hex digest of a seeded rollout of ``CASES[case]`` (see the module docstring)."""
+    env_id, kwargs, steps, seed = {**CASES, **SLOW_CASES}[case]
+    env = gym.make(env_id, **kwargs)
+    h = hashlib.sha256()
+    obs, info = env.reset(seed=seed)
+    _feed(h, obs)
+    _feed(h, info)
+    ends = 0
+    for a in _actions(env_id, env.action_space, np.random.default_rng(seed), steps):
+        obs, reward, terminated, truncated, info = env.step(a)
+        for v in (obs, reward, terminated, truncated, info):
+            _feed(h, v)
+        if terminated or truncated:
+            ends += 1
+            obs, info = env.reset()
+            _feed(h, obs)
+            _feed(h, info)
+    env.close()
+    return h.hexdigest(), ends
+
+
+def physics_fingerprint():
+    """SHA-256 of qpos after bare mj_step calls of each case's model: the platform's arithmetic."""
+    h = hashlib.sha256()
+    for case in CASES:
+        env_id, kwargs, _, seed = CASES[case]
+        env = gym.make(env_id, **kwargs).unwrapped
+        env.reset(seed=seed)
+        env.data.ctrl[:] = 0.3
+        mujoco.mj_step(env.model, env.data, nstep=200)
+        h.update(env.data.qpos.tobytes())
+        env.close()
+    return h.hexdigest()
+
+
+@pytest.fixture(scope="module")
+def same_platform():
+    got = physics_fingerprint()
+    if got != PHYSICS_FINGERPRINT:
+        pytest.skip(f"raw physics differs from the recording platform's ({got[:12]} vs {PHYSICS_FINGERPRINT[:12]}): digests not comparable")
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
+    digest, ends = rollout_digest(case)
+    want_digest, want_ends = DIGESTS[case]
+    assert ends == want_ends  # the same number of episode ends first (a coarse, readable check)
+    assert digest == want_digest
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(SLOW_CASES))
+def test_long_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
+    assert rollout_digest(case) == tuple(DIGESTS[case])
+
+
+if __name__ == "__main__":  # print the constants to record (run with the tree to record on sys.path)
+    print("PHYSICS_FINGERPRINT =", repr(physics_fingerprint()))
+    print("DIGESTS = {")
+    for c in {**CASES, **SLOW_CASES}:
+        print(f"    {c!r}: {rollout_digest(c)!r},")
+    print("}")

@@ -1,0 +1,105 @@
+"""Reach: the optimal-length task (why it needs reward_length) and the setpoint action mode."""
+
+import math
+import re
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import softarm_env  # noqa: F401  (registers the ids)
+from softarm_env.baselines import ElasticaReachPolicy
+from softarm_env.elastica import optimal_arm, radial_reach
+from softarm_env.envs.reach import SETPOINT_ANGLE
+
+LOAD_LENGTH = 0.1  # sqrt(B/P) of the env default [m]
+PHIS = (0.375 * math.pi, 0.5 * math.pi, 0.625 * math.pi)
+
+
+def _reach(length, phi):
+    """Radial reach [m] along phi of an arm of length [m] (P/Pcr = (2 l / (pi sqrt(B/P)))^2, eq. 5.5)."""
+    return radial_reach((2.0 * length / (math.pi * LOAD_LENGTH)) ** 2, phi).radius * length
+
+
+@pytest.mark.parametrize("phi", PHIS)
+def test_reach_is_flat_in_the_length_at_the_optimum(phi):
+    """r(l) has a quadratic maximum at l* (eq. 5.9): a 5 % change of l costs under 1 mm of reach, and arms
+    13 % away from l* still reach a target at 0.98 r_max to within the 1 cm tolerance. A reward on the tip
+    position alone therefore cannot select l* to 5 %: hence reward_length."""
+    arm = optimal_arm(phi)
+    l_opt, r_max = arm.arm_length * LOAD_LENGTH, arm.radius * LOAD_LENGTH
+    deficit = {d: r_max - _reach(l_opt * (1.0 + d), phi) for d in (-0.13, -0.05, -0.04, -0.02, 0.02, 0.04, 0.05, 0.13)}
+    for d in (-0.05, 0.05):
+        assert 3e-4 < deficit[d] < 1e-3
+    for d in (-0.13, 0.13):
+        assert 0.0 < deficit[d] < 0.02 * r_max + 0.01
+    for d in (-0.02, 0.02):  # quadratic: doubling the offset quadruples the deficit
+        assert deficit[2 * d] / deficit[d] == pytest.approx(4.0, rel=0.08)
+
+
+def test_reward_length_only_for_optimal_targets():
+    for mode, expect_term in (("optimal", True), ("workspace", False)):
+        env = gym.make("SoftArmReach-v0", target_mode=mode, length_weight=2.0)
+        env.reset(seed=5)
+        alpha_opt, l_opt = env.unwrapped.optimal_configuration
+        for _ in range(3):
+            _, reward, _, _, info = env.step(np.array([0.3, -0.5], np.float32))
+            expected = -2.0 * abs(info["outer_length"] - l_opt) / l_opt if expect_term else 0.0
+            assert info["reward_length"] == pytest.approx(expected, rel=1e-12, abs=1e-15)
+            assert reward == pytest.approx(sum(v for k, v in info.items() if k.startswith("reward_")), rel=1e-12)
+        if expect_term:
+            assert info["reward_length"] < 0.0
+        env.close()
+
+
+def test_setpoint_mode_servoes_to_the_commanded_configuration():
+    env = gym.make("SoftArmReach-v0", action_mode="setpoint", reset_noise_scale=0.0)
+    env.reset(seed=1)
+    assert env.unwrapped.action_mode == "setpoint"
+    l_min, l_max = env.unwrapped.length_range
+    alpha_c, l_c = 0.4 * math.pi, 0.3
+    action = np.array([alpha_c / SETPOINT_ANGLE, 2.0 * (l_c - l_min) / (l_max - l_min) - 1.0], np.float32)
+    arm = env.unwrapped.arm
+    commands = []
+    for _ in range(150):
+        _, _, _, _, info = env.step(action)
+        commands.append((arm.data.ctrl[arm._clamp_act], arm.data.ctrl[arm._feed_act]))
+    # The speed commands saturate at the motor limits of the velocity mode (the far setpoint asks for more).
+    commands = np.abs(commands)
+    assert commands[:, 0].max() == pytest.approx(env.unwrapped._w_speed, rel=1e-12)
+    assert commands[:, 1].max() <= env.unwrapped._v_feed * (1.0 + 1e-12)
+    # A proportional setpoint servo on a velocity motor droops under the bending moment: ~3 mrad here.
+    assert info["clamp_angle"] == pytest.approx(alpha_c, abs=5e-3)
+    assert info["outer_length"] == pytest.approx(l_c, abs=1e-3)
+    env.close()
+
+
+def test_setpoint_mode_scripted_servo_matches_velocity_mode():
+    """The scripted elastica servo commands the same motor speeds in both modes (equal gains)."""
+    finals = []
+    for mode in ("velocity", "setpoint"):
+        env = gym.make("SoftArmReach-v0", action_mode=mode)
+        policy = ElasticaReachPolicy(env)
+        obs, _ = env.reset(seed=2)
+        for _ in range(120):
+            obs, _, term, trunc, info = env.step(policy(obs))
+            if term or trunc:
+                break
+        finals.append((info["clamp_angle"], info["outer_length"], info["distance"]))
+        env.close()
+    np.testing.assert_allclose(finals[0], finals[1], atol=2e-3)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"action_mode": "torque"}, "action_mode"),
+        ({"setpoint_gains": (3.0,)}, "setpoint_gains"),
+        ({"setpoint_gains": (0.0, 20.0)}, "setpoint_gains[0]"),
+        ({"setpoint_gains": (3.0, float("nan"))}, "setpoint_gains[1]"),
+        ({"length_weight": -1.0}, "length_weight"),
+    ],
+)
+def test_reach_bad_action_settings_are_rejected(kwargs, name):
+    with pytest.raises(ValueError, match=re.escape(name)):
+        gym.make("SoftArmReach-v0", **kwargs)
