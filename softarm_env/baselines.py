@@ -41,9 +41,9 @@ __all__ = [
 CATAPULT_SCRIPTED_SCORE = 3.0
 
 #: Documented score of ElasticaReachPolicy on SoftArmReach-v0 (defaults, workspace targets):
-#: success rate over seeds 0..7 is at least this (measured 0.75; the misses are targets at large
-#: clamp angles, where the feed-sleeve model departs from the clamped elastica by ~10 % of l).
-#: In target_mode="optimal" it succeeds in none of 8 episodes (errors 12-30 cm, same cause).
+#: success rate over seeds 0..7 is at least this (measured 7 of 8; over the 100 held-out seeds of
+#: training/evaluate.py 84 % on workspace and 76 % on optimal-mode targets). The misses are
+#: snap-backs: it turns and feeds at once, and the turn can pass alpha_s of the current length.
 REACH_SCRIPTED_SUCCESS = 0.5
 
 

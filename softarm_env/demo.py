@@ -122,23 +122,17 @@ def baseline_policies(env):
     """{name: policy} of the scripted baselines of ``env``'s task (``softarm_env.baselines``).
 
     Catapult: the elastica throw; Reach: the elastica servo; Sleeve: the sleeve held still at its
-    release inclination (and a scripted hold, once ``baselines`` has one). The rigid-arm throw is
-    an analytical number, see :func:`rigid_arm_metrics`.
+    release inclination (no scripted elastica hold exists: see ``softarm_env.baselines``). The
+    rigid-arm throw is an analytical number, see :func:`rigid_arm_metrics`.
     """
     from . import baselines
 
     u = env.unwrapped
     name = type(u).__name__
-    table = {
-        "SoftArmCatapultEnv": "ElasticaCatapultPolicy",
-        "SoftArmReachEnv": "ElasticaReachPolicy",
-        "SoftArmSleeveEnv": "SleeveHoldPolicy",
-    }
-    cls = getattr(baselines, table.get(name, ""), None)
-    out = {} if cls is None else {"elastica_scripted": cls(env)}
+    scripted = {"SoftArmCatapultEnv": baselines.ElasticaCatapultPolicy, "SoftArmReachEnv": baselines.ElasticaReachPolicy}
+    out = {"elastica_scripted": scripted[name](env)} if name in scripted else {}
     if name == "SoftArmSleeveEnv":
-        # No scripted Sleeve controller exists (softarm_env.baselines); the reference is the
-        # uncontrolled sleeve, held at its release inclination.
+        # The reference is the uncontrolled sleeve, held at its release inclination.
         n = env.action_space.shape[0]
         out["fixed_sleeve"] = lambda obs: np.zeros(n, dtype=np.float32)
     return out
