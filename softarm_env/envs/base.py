@@ -166,6 +166,18 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     if r <= 1.0:
         x, y = primary_tip_or_none(r, a)
         return x, y, 0
+    if prefer is not None and tip_xy_over_l is not None:
+        # The first candidate of _select_branch, without building the candidate list (the common
+        # case inside step: the rod stays on its branch); the same operations, so the same answer.
+        ak = a - TWO_PI * prefer
+        if abs(ak) < TWO_PI:
+            tip = primary_tip_or_none(r, ak)
+            if tip is not None:
+                x, y = tip
+                dx = x - float(tip_xy_over_l[0])
+                dy = y - float(tip_xy_over_l[1])
+                if dx**2 + dy**2 < accept * accept:
+                    return x, y, prefer
 
     def primary(ak):
         if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
@@ -345,6 +357,15 @@ class BranchTable:
             x, y = self._primary(a)
             return x, y, 0
         a_s = self.alpha_s
+        if prefer is not None and tip_xy_over_l is not None:
+            # _select_branch's first candidate, inline (see branch_prediction): the same answer.
+            ak = a - TWO_PI * prefer
+            if not abs(ak) > a_s:
+                x, y = self._primary(ak)
+                dx = x - float(tip_xy_over_l[0])
+                dy = y - float(tip_xy_over_l[1])
+                if dx**2 + dy**2 < accept * accept:
+                    return x, y, prefer
         found = _select_branch(
             a, lambda ak: None if abs(ak) > a_s else self._primary(ak), tip_xy_over_l, prefer, accept
         )
@@ -430,6 +451,7 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             names = [m.camera(i).name for i in range(m.ncam)]
             raise ValueError(f"camera_name must be one of {names} or None, got {camera_name!r}")
         self._n_actions = n_actions
+        self._action_shape = (n_actions,)
         self.observation_structure = dict(obs_structure)
         n_obs = sum(self.observation_structure.values())
         self._obs_slices = {}
@@ -478,14 +500,21 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
     # --- step --------------------------------------------------------------------------------------
     def _check_action(self, action):
         """The action as a tuple of floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (self._n_actions,):
-            raise ValueError(f"action must have shape ({self._n_actions},), got {a.shape}")
-        vals = a.tolist()
+        # A float ndarray (what agents pass) converts exactly by tolist(): float32 and float64
+        # values are both exact as Python floats, so this equals the float64 conversion below.
+        if type(action) is np.ndarray and action.dtype.char in "efd" and action.shape == self._action_shape:
+            vals = action.tolist()
+        else:
+            a = np.asarray(action, dtype=np.float64)
+            if a.shape != self._action_shape:
+                raise ValueError(f"action must have shape ({self._n_actions},), got {a.shape}")
+            vals = a.tolist()
+        out = []
         for v in vals:
             if not math.isfinite(v):
-                raise ValueError(f"action must be finite (no NaN or inf), got {a!r}")
-        return tuple(-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in vals)
+                raise ValueError(f"action must be finite (no NaN or inf), got {np.asarray(action, dtype=np.float64)!r}")
+            out.append(-1.0 if v < -1.0 else (1.0 if v > 1.0 else v))
+        return tuple(out)
 
     def _diverged(self):
         """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings (``ArmModel.is_unstable``).

@@ -62,11 +62,12 @@ class SoftArmReachEnv(SoftArmEnv):
     with l, so the length decides how the arm bends. The task is to bring the tip mass to a target
     and hold it there. Targets are sampled where a stable equilibrium with an allowed length puts
     the tip (`target_mode="workspace"`), or near the largest radial reach r_max(phi) of their
-    direction, reachable only with lengths near the optimum of eq. (5.9) (`target_mode="optimal"`:
-    reaching at optimal arm lengths; `info` gives the analytical optimum (alpha*, l*)), or from
-    either distribution with equal probability (`target_mode="mixed"`, to train one agent for
-    both). Lengths with
-    P > Pcr can snap back when alpha passes alpha_s(P/Pcr): this is simulated, not forbidden.
+    direction, which the optimal arm length l* of eq. (5.9) attains (`target_mode="optimal"`:
+    reaching at optimal arm lengths; `info` gives the analytical optimum (alpha*, l*); the reach
+    is so flat in l there that arms 13 % longer or shorter also reach such a target, so the
+    length itself is asked for by `length_weight`), or from either distribution with equal
+    probability (`target_mode="mixed"`, to train one agent for both). Lengths with P > Pcr can
+    snap back when alpha passes alpha_s(P/Pcr): this is simulated, not forbidden.
 
     Frames: x horizontal, y up, origin at the clamp (sleeve exit); alpha from the downward
     vertical, counterclockwise. L = `length_range`[1] is the length unit of the observations.
