@@ -7,7 +7,8 @@ On a shared machine, two runs of the bench a minute apart can differ by more tha
 does. Here both versions live in the same process: the baseline package is copied to a temporary
 directory as ``softarm_baseline`` (its absolute ``softarm_env`` imports rewritten), and for every
 recorded state each version's ``env.step`` and its ``frame_skip`` bare ``mj_step`` calls are
-timed back to back (thread CPU time), so load changes hit both alike. Prints, per env id, the
+timed back to back (thread CPU time; which tree goes first alternates from state to state), so
+load changes hit both alike. Prints, per env id, the
 overhead ratio (env time over raw time, summed and as the median of per-state ratios) of both,
 and the elastica share of the step as ``softarm bench`` measures it (each tree's own timer, in a
 second pass over the same states).
@@ -60,9 +61,11 @@ def paired(env_id, packages, steps, reps, seed=0):
     cpu = time.thread_time
     sums = {p: [0.0, 0.0] for p in envs}
     ratios = {p: [] for p in envs}
+    order = list(envs.items())
     for _ in range(reps):
-        for s, a in zip(states, acts):
-            for p, e in envs.items():
+        for i, (s, a) in enumerate(zip(states, acts)):
+            # alternate which tree goes first, so that neither always runs after the other's step
+            for p, e in order if i % 2 == 0 else order[::-1]:
                 e.arm.restore_state(s)
                 t0 = cpu()
                 e.step(a)

@@ -14,9 +14,15 @@ Drop-in for ``SubprocVecEnv``: the same constructor argument (a list of env fact
 auto-reset convention as SB3's worker (``done = terminated or truncated``;
 ``info["TimeLimit.truncated"] = truncated and not terminated``; at ``done`` the final observation
 is ``info["terminal_observation"]`` and the returned observation is the first of the next
-episode). Env ``i`` lives in worker ``i // ceil(n_envs / n_workers)``; each env's results do not
-depend on how the envs are split into workers (tests/test_vector.py checks them bit for bit
-against SB3's ``DummyVecEnv`` stepping the same seeded envs in one process).
+episode); rewards come back as float64, dones as bool, as from ``SubprocVecEnv``. The envs are
+split into contiguous blocks, one per worker; each env's results do not depend on that split
+(tests/test_vector.py checks them bit for bit against SB3's ``DummyVecEnv`` stepping the same
+seeded envs in one process).
+
+How many envs per worker: the wake-up cost is paid once per worker and vector step, so the more
+envs a worker holds, the closer the throughput gets to n_workers env steps at a time (8 per
+worker in ``softarm bench``'s ``async_scaling_2``). For off-policy learners (SAC) more envs also
+mean more transitions per gradient step: adjust ``train_freq``/``gradient_steps``.
 
 With ``make_vec_env``::
 
@@ -26,7 +32,7 @@ With ``make_vec_env``::
 An exception in a worker is raised in the main process as :class:`VectorWorkerError` naming the
 worker, its envs, the command, and the worker's traceback; the worker stays usable (call
 ``reset``). A worker that dies (killed, segfault) raises the same error, with its exit code,
-instead of hanging.
+instead of hanging. (An env step that never returns still blocks: there is no timeout.)
 
 Requires stable-baselines3 (the ``train`` extra).
 """
@@ -35,24 +41,25 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import time
-import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import CloudpickleWrapper, VecEnv, VecEnvIndices
-from stable_baselines3.common.vec_env.patch_gym import _patch_env
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 from stable_baselines3.common.vec_env.subproc_vec_env import _stack_obs
+
+from ._vector_worker import ERR, EnvFactories, worker_loop
 
 __all__ = ["BatchedSubprocVecEnv", "VectorWorkerError", "default_n_workers"]
 
-_OK, _ERR = 0, 1
-
 
 class VectorWorkerError(RuntimeError):
-    """An env of a :class:`BatchedSubprocVecEnv` worker raised, or the worker process died."""
+    """An env of a :class:`BatchedSubprocVecEnv` worker raised, or the worker process died.
+
+    ``remote_type`` is the name of the exception raised in the worker (absent if it died).
+    """
 
 
 def default_n_workers(n_envs: int) -> int:
@@ -64,102 +71,13 @@ def default_n_workers(n_envs: int) -> int:
     return max(1, min(int(n_envs), cpus))
 
 
-def _recv(conn, poll_s):
-    """``conn.recv()``, first polling for up to ``poll_s`` seconds (a busy wait: no sleep, no wake-up cost)."""
-    if poll_s > 0.0 and not conn.poll(0):
-        end = time.perf_counter() + poll_s
-        while not conn.poll(0) and time.perf_counter() < end:
-            pass
-    return conn.recv()
-
-
-def _worker(remote, parent_remote, env_fns_wrapper, poll_s):  # noqa: C901 (one branch per command)
-    from stable_baselines3.common.env_util import is_wrapped
-
-    parent_remote.close()
-    envs = []
-    try:
-        envs = [_patch_env(fn()) for fn in env_fns_wrapper.var]
-        remote.send((_OK, None))
-    except Exception:
-        remote.send((_ERR, ("make", traceback.format_exc())))
-        remote.close()
-        return
-    while True:
-        try:
-            cmd, data = _recv(remote, poll_s)
-        except (EOFError, KeyboardInterrupt):
-            break
-        try:
-            if cmd == "step":
-                out_obs, out_rew, out_done, out_info, out_reset = [], [], [], [], []
-                for env, action in zip(envs, data):
-                    obs, reward, terminated, truncated, info = env.step(action)
-                    done = terminated or truncated
-                    info["TimeLimit.truncated"] = truncated and not terminated
-                    reset_info = None
-                    if done:
-                        info["terminal_observation"] = obs
-                        obs, reset_info = env.reset()
-                    out_obs.append(obs)
-                    out_rew.append(reward)
-                    out_done.append(done)
-                    out_info.append(info)
-                    out_reset.append(reset_info)
-                remote.send((_OK, (out_obs, out_rew, out_done, out_info, out_reset)))
-            elif cmd == "reset":
-                res = []
-                for env, (seed, options) in zip(envs, data):
-                    kw = {"options": options} if options else {}
-                    res.append(env.reset(seed=seed, **kw))
-                remote.send((_OK, res))
-            elif cmd == "render":
-                remote.send((_OK, [envs[j].render() for j in data]))
-            elif cmd == "get_spaces":
-                remote.send((_OK, (envs[0].observation_space, envs[0].action_space)))
-            elif cmd == "env_method":
-                local, name, args, kwargs = data
-                remote.send((_OK, [envs[j].get_wrapper_attr(name)(*args, **kwargs) for j in local]))
-            elif cmd == "get_attr":
-                local, name = data
-                remote.send((_OK, [envs[j].get_wrapper_attr(name) for j in local]))
-            elif cmd == "has_attr":
-                local, name = data
-                found = []
-                for j in local:
-                    try:
-                        envs[j].get_wrapper_attr(name)
-                        found.append(True)
-                    except AttributeError:
-                        found.append(False)
-                remote.send((_OK, found))
-            elif cmd == "set_attr":
-                local, name, value = data
-                for j in local:
-                    setattr(envs[j], name, value)
-                remote.send((_OK, None))
-            elif cmd == "is_wrapped":
-                local, cls = data
-                remote.send((_OK, [is_wrapped(envs[j], cls) for j in local]))
-            elif cmd == "close":
-                for env in envs:
-                    env.close()
-                remote.send((_OK, None))
-                break
-            else:
-                raise NotImplementedError(f"unknown command {cmd!r}")
-        except Exception:
-            remote.send((_ERR, (cmd, traceback.format_exc())))
-    remote.close()
-
-
 class BatchedSubprocVecEnv(VecEnv):
     """SB3 ``VecEnv`` over ``n_workers`` subprocesses, each stepping a block of the envs per message.
 
     :param env_fns: env factories, one per env (as for ``SubprocVecEnv``).
     :param n_workers: number of worker processes, 1 <= n_workers <= len(env_fns); default one per
-        available CPU (:func:`default_n_workers`). Worker w holds envs
-        [w * b, min((w + 1) * b, n_envs)), b = ceil(n_envs / n_workers).
+        available CPU (:func:`default_n_workers`). The envs are split into ``n_workers``
+        contiguous blocks in order, whose sizes differ by at most one (larger blocks first).
     :param start_method: multiprocessing start method; default "forkserver" where available, else
         "spawn" (SB3's default: safe with threads in the main process).
     :param poll_s: seconds a worker polls its pipe for the next command before blocking, in
@@ -188,8 +106,12 @@ class BatchedSubprocVecEnv(VecEnv):
         if start_method is None:
             start_method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         ctx = mp.get_context(start_method)
-        block = -(-n_envs // int(n_workers))
-        self._slices = [slice(lo, min(lo + block, n_envs)) for lo in range(0, n_envs, block)]
+        # contiguous blocks whose sizes differ by at most one, the larger ones first
+        size, extra = divmod(n_envs, int(n_workers))
+        bounds = [0]
+        for w in range(int(n_workers)):
+            bounds.append(bounds[-1] + size + (w < extra))
+        self._slices = [slice(lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:])]
         # where env i lives: (worker, index inside the worker)
         self._where = [(w, j) for w, s in enumerate(self._slices) for j in range(s.stop - s.start)]
         self.n_workers = len(self._slices)
@@ -199,9 +121,7 @@ class BatchedSubprocVecEnv(VecEnv):
         try:
             for s in self._slices:
                 remote, work_remote = ctx.Pipe()
-                proc = ctx.Process(
-                    target=_worker, args=(work_remote, remote, CloudpickleWrapper(env_fns[s]), poll_s), daemon=True
-                )
+                proc = ctx.Process(target=worker_loop, args=(work_remote, remote, EnvFactories(env_fns[s]), poll_s), daemon=True)
                 proc.start()
                 work_remote.close()
                 self.remotes.append(remote)
@@ -227,9 +147,11 @@ class BatchedSubprocVecEnv(VecEnv):
                 f"worker {w} (envs {self._describe(w)}, pid {proc.pid}) died during {cmd!r} "
                 f"(exit code {proc.exitcode})"
             ) from None
-        if status == _ERR:
+        if status == ERR:
             what, tb = payload
-            raise VectorWorkerError(f"worker {w} (envs {self._describe(w)}) raised in {what!r}:\n{tb}")
+            err = VectorWorkerError(f"worker {w} (envs {self._describe(w)}) raised in {what!r}:\n{tb}")
+            err.remote_type = tb.strip().splitlines()[-1].split(":")[0]  # e.g. "AttributeError"
+            raise err
         return payload
 
     def _describe(self, w):
@@ -281,7 +203,14 @@ class BatchedSubprocVecEnv(VecEnv):
     # --- VecEnv API -------------------------------------------------------------------------------
     def step_async(self, actions: np.ndarray) -> None:
         for w, s in enumerate(self._slices):
-            self._send(w, ("step", actions[s]), "step")
+            try:
+                self._send(w, ("step", actions[s]), "step")
+            except VectorWorkerError:
+                try:  # read the replies of the workers already stepping, so the pipes stay in step
+                    self._gather(range(w), "step")
+                except VectorWorkerError:
+                    pass
+                raise
         self.waiting = True
 
     def step_wait(self):
@@ -332,24 +261,23 @@ class BatchedSubprocVecEnv(VecEnv):
         self._terminate()
 
     def _terminate(self):
+        # Closing our ends first ends any worker still waiting for a command (EOF), then join.
+        for remote in self.remotes:
+            remote.close()
         for proc in self.processes:
             proc.join(timeout=5.0)
             if proc.is_alive():
                 proc.terminate()
                 proc.join(timeout=1.0)
-        for remote in self.remotes:
-            remote.close()
         self.closed = True
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         if self.render_mode != "rgb_array":
-            import warnings
-
             warnings.warn(f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images.")
             return [None] * self.num_envs
         groups, order = self._by_worker(None)
         for w, local in groups.items():
-            self._send(w, ("render", local), "render")
+            self._send(w, ("render", (local,)), "render")
         replies = self._gather(groups, "render")
         return [replies[w][p] for w, p in order]
 
@@ -360,7 +288,7 @@ class BatchedSubprocVecEnv(VecEnv):
         try:
             return self._call("get_attr", indices, attr_name)
         except VectorWorkerError as err:
-            if "AttributeError" in str(err):  # VecEnv.__init__ and has_attr rely on AttributeError
+            if getattr(err, "remote_type", "") == "AttributeError":  # VecEnv.__init__ and has_attr rely on it
                 raise AttributeError(str(err)) from err
             raise
 

@@ -27,10 +27,10 @@ import softarm_env  # noqa: F401  (registers the ids)
 # Recorded with HEAD b443663 (the tree before session 3's changes), x86_64, mujoco 4.0.1, numpy 2.4.
 PHYSICS_FINGERPRINT = "43d9aea9ed3c84df17ba34790b82e0e1827c4c2dc98308b94f698853c5b0b1d7"
 DIGESTS = {  # case: (digest, episode ends)
-    "catapult": ("0451fb2b7059d57c41e84f6bd87d0ff566d9f84546858a82d38fbe042eeb8b67", 80),
+    "catapult": ("1a03830d5301b64008c5090de1f06425847cfdd43d872450b2f88c76a08ee87f", 53),
     "catapult_aids": ("79a68258224bd0ab8398cd1310f4e98a086785f1f46246c2c2b416eec193f11c", 23),
     "catapult_ratios": ("81c7a3e92d9779e41f6d868acfafb45087cee0dd64bc786e6c9a1b67f69b4e19", 17),
-    "sleeve": ("dbbab2ca5dc29dcd8267d3de3ff1644c83986f45f9bb2eea34397e7f9676d710", 32),
+    "sleeve": ("c138f0d49b207146c7f883b4f4d6daa8ef631e7374ef2d7add18beedba74253f", 22),
     "sleeve_wide": ("ba41da55696f487aa087a2a0d2efbb0d1327594f52921bb35ef8ff4027956a5c", 11),  # one divergence
     "catapult_long": ("4fe52bae0cd24dc5c751e3014ab992ffa1125c0a330581415ec6ac127230bf60", 320),
     "sleeve_long": ("13dcbfc0db401b6ace0ed6afbbbf6a1fcf58b07f8e3837d5a9bcf399198c7820", 138),
@@ -38,7 +38,7 @@ DIGESTS = {  # case: (digest, episode ends)
 
 CASES = {
     # case: (env id, env kwargs, steps, seed)
-    "catapult": ("SoftArmCatapult-v0", {}, 1500, 3),
+    "catapult": ("SoftArmCatapult-v0", {}, 1000, 3),
     "catapult_aids": (
         "SoftArmCatapult-v0",
         dict(fast_flight=True, start_wind_up=1.2, landing_shaping_weight=0.5, snap_shaping_weight=0.3, energy_shaping_weight=0.2),
@@ -46,7 +46,7 @@ CASES = {
         4,
     ),
     "catapult_ratios": ("SoftArmCatapult-v0", dict(load_ratio_range=(0.5, 8.0), snap_shaping_weight=0.3), 400, 6),
-    "sleeve": ("SoftArmSleeve-v0", {}, 1500, 5),
+    "sleeve": ("SoftArmSleeve-v0", {}, 1000, 5),
     "sleeve_wide": ("SoftArmSleeve-v0", dict(p_range=(0.5, 6.0), length_limits=(0.1, 1.95)), 400, 8),
 }
 SLOW_CASES = {

@@ -103,3 +103,59 @@ def test_setpoint_mode_scripted_servo_matches_velocity_mode():
 def test_reach_bad_action_settings_are_rejected(kwargs, name):
     with pytest.raises(ValueError, match=re.escape(name)):
         gym.make("SoftArmReach-v0", **kwargs)
+
+
+def _tip_of(load_ratio, alpha, arm):
+    from softarm_env.elastica.clamp_fast import stable_branch_state
+
+    st = stable_branch_state(load_ratio, alpha)
+    return np.array([float(st.x), float(st.y)]) * arm
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_reaching_arm_inverts_the_stable_tip(seed):
+    """Oracle: the stable tip of clamp_fast (an independent solver) at a sampled (alpha, l); the inverse
+    must return an arm no longer than the sampled one whose tip is the same point."""
+    from softarm_env.elastica import reaching_arm
+    from softarm_env.elastica.clamp_fast import tabulated_snap_angle
+
+    rng = np.random.default_rng(seed)
+    arm = rng.uniform(2.0, 4.2)
+    load = (2.0 * arm / math.pi) ** 2
+    alpha = rng.uniform(0.15 * math.pi, min(0.95 * tabulated_snap_angle(load), math.pi) if load > 1 else math.pi)
+    point = _tip_of(load, alpha, arm)
+    phi, radius = math.atan2(point[0], -point[1]), float(np.hypot(*point))
+    out = reaching_arm(phi, radius, (2.0, 4.2))
+    assert out.arm_length <= arm + 1e-8 and out.error < 1e-8
+    assert out.load_ratio == pytest.approx((2.0 * out.arm_length / math.pi) ** 2, rel=1e-14)
+    np.testing.assert_allclose(_tip_of(out.load_ratio, out.alpha, out.arm_length), point, atol=1e-7)
+
+
+def test_reaching_arm_near_the_optimum_and_out_of_reach():
+    from softarm_env.elastica import reaching_arm
+
+    phi = 0.5 * math.pi
+    best = optimal_arm(phi)
+    # Just inside r_max the two roots close in on l* (double root): the shorter one is within 1 %.
+    near = reaching_arm(phi, best.radius * (1.0 - 1e-5), (2.0, 4.2))
+    assert near.arm_length == pytest.approx(best.arm_length, rel=1e-2) and near.arm_length < best.arm_length
+    assert near.alpha == pytest.approx(best.alpha, abs=0.02)
+    # Beyond r_max nothing reaches: the closest arm is l* itself, with the radial gap as its error.
+    far = reaching_arm(phi, best.radius * 1.05, (2.0, 4.2))
+    assert far.error == pytest.approx(0.05 * best.radius, rel=0.05)
+    assert far.arm_length == pytest.approx(best.arm_length, rel=0.1)
+    for bad, name in (((-0.1, 1.0, (2, 4)), "phi"), ((1.0, 0.0, (2, 4)), "radius"), ((1.0, 1.0, (4, 2)), "arm_range")):
+        with pytest.raises(ValueError, match=name):
+            reaching_arm(*bad)
+
+
+def test_reach_observes_the_reaching_arm():
+    env = gym.make("SoftArmReach-v0", target_mode="workspace")
+    obs, _ = env.reset(seed=3)
+    u = env.unwrapped
+    alpha_e, l_e = u.elastica_configuration
+    sl = u._obs_slices["elastica_configuration"]
+    np.testing.assert_allclose(obs[sl], [alpha_e / math.pi, l_e / u.length_range[1]], rtol=1e-6)
+    # Workspace targets are drawn from a stable configuration: the shortest arm reaching it is at most as long.
+    assert u.length_range[0] <= l_e <= u.optimal_configuration[1] + 1e-9
+    env.close()

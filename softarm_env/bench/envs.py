@@ -16,9 +16,20 @@ For each registered id (``softarm_env.envs.ENV_IDS``):
   interpolants and ``*Table`` lookup objects the env holds; nested calls counted once): total
   elastica CPU time over total step CPU time of the same (instrumented) steps.
 * vector scaling: ``gym.make_vec(id, num_envs=k, vectorization_mode=mode)`` for (sync, 1),
-  (sync, 2), (async, 1), (async, 2), throughput in env steps/s summed over the sub-envs;
-  ``async_scaling_2`` = async with 2 workers over one plain env (sync, 1) (geometric mean over
-  the ids). ``machine_parallelism_2`` puts it in context: what 2 busy processes get over 1 at
+  (sync, 2), (async, 1), (async, 2), and the project's vector env
+  :class:`softarm_env.vector.BatchedSubprocVecEnv` (an SB3 ``VecEnv``) with 1 and 2 worker
+  processes of ``ENVS_PER_WORKER`` = 8 envs each ("batched_1x8", "batched_2x8"; also
+  "batched_2x4", and "batched_2x8_poll": workers polling 0.5 ms before blocking), throughput in
+  env steps/s summed over the sub-envs.
+  **``async_scaling_2``** (binding) = env steps/s of the project's async vector env with 2 worker
+  processes ("batched_2x8": 2 workers, 8 envs each, one message per worker and vector step) over
+  env steps/s of one plain env stepped in the main process ("sync_1": ``gym.make_vec`` with one
+  env), geometric mean over the ids; ``async_scaling_2_config`` names the configuration.
+  Without stable-baselines3 it falls back to Gymnasium's AsyncVectorEnv figure (said in a note).
+  ``gym_async_scaling_2`` = Gymnasium's AsyncVectorEnv with 2 workers of one env each ("async_2")
+  over "sync_1" (the figure the sessions before reported as async_scaling_2), and
+  ``batched_scaling_1x8`` = "batched_1x8" over "sync_1" (what batching alone costs in one
+  worker). ``machine_parallelism_2`` puts it in context: what 2 busy processes get over 1 at
   that moment on this machine (2 when idle; other users' processes lower it), and
   ``physics_parallelism_2`` {id: float} what 2 processes of the env's raw physics get over 1
   (MuJoCo shares the memory system, and on a virtual machine two virtual cores can be one
@@ -42,6 +53,7 @@ import numpy as np
 from .timing import load_average
 
 __all__ = [
+    "ENVS_PER_WORKER",
     "machine_parallelism",
     "physics_parallelism",
     "env_ids",
@@ -53,6 +65,10 @@ __all__ = [
     "vector_scaling",
     "measure_envs",
 ]
+
+
+#: Envs per worker process of the project's vector env in the binding ``async_scaling_2``.
+ENVS_PER_WORKER = 8
 
 
 def _spin(seconds):
@@ -326,12 +342,32 @@ def physics_parallelism(env_id, seconds=1.0):
     return two / one
 
 
-def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2)), rounds=3):
-    """Env steps/s (summed over sub-envs) of ``gym.make_vec`` for each (mode, num_envs).
+def _clocked_env(env_id):
+    """``gym.make(env_id)`` wrapped by the step clock (a module-level factory: it pickles to workers)."""
+    import gymnasium as gym
 
-    ``mode`` is "sync", "async", or "async_spin": async with
-    :func:`softarm_env.bench.vector_worker.spinning_async_worker` (Gymnasium's worker polling its
-    pipe for 0.5 ms before blocking).
+    import softarm_env  # noqa: F401  (registration in a fresh worker process)
+
+    return _step_clock(gym.make(env_id))
+
+
+def _config_key(cfg):
+    if cfg[0] == "batched":
+        return f"batched_{cfg[1]}x{cfg[2]}" + ("_poll" if len(cfg) > 3 and cfg[3] > 0 else "")
+    return f"{cfg[0]}_{cfg[1]}"
+
+
+def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2)), rounds=3):
+    """Env steps/s (summed over sub-envs) of each vector env configuration.
+
+    A configuration is (mode, num_envs) for ``gym.make_vec``, ``mode`` "sync", "async", or
+    "async_spin": async with :func:`softarm_env.bench.vector_worker.spinning_async_worker`
+    (Gymnasium's worker polling its pipe for 0.5 ms before blocking); or ("batched", n_workers,
+    envs_per_worker[, poll_s]): the project's :class:`softarm_env.vector.BatchedSubprocVecEnv`
+    (needs stable-baselines3) with ``n_workers`` processes stepping ``envs_per_worker`` envs per
+    message (workers polling their pipe ``poll_s`` seconds before blocking: key suffix "_poll"), timed over ``n_steps / envs_per_worker`` vector steps (each sub-env then steps
+    about ``n_steps / rounds`` times per round, as in the other configurations). Keys:
+    "{mode}_{num_envs}" and "batched_{n_workers}x{envs_per_worker}".
 
     All the vector envs are built first (process start-up excluded), then timed in ``rounds``
     interleaved blocks of ``n_steps / rounds`` steps each, so that a change of machine load hits
@@ -344,54 +380,76 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
 
     venvs = {}
     acts = {}
-    per_round = max(1, n_steps // rounds)
+    n_total = {}  # envs per vector step
+    serial = {}  # env steps one process does per vector step
+    calls = {}  # venv -> its "call a method of every sub-env" function
     try:
-        for mode, k in configs:
-            kwargs = {}
-            if mode == "async_spin":
-                from .vector_worker import spinning_async_worker
+        for cfg in configs:
+            key = _config_key(cfg)
+            mode = cfg[0]
+            if mode == "batched":
+                from ..vector import BatchedSubprocVecEnv
 
-                kwargs = dict(vector_kwargs={"worker": spinning_async_worker})
-            venv = gym.make_vec(
-                env_id, num_envs=k, vectorization_mode="sync" if mode == "sync" else "async", wrappers=[_step_clock], **kwargs
-            )
+                w, k = cfg[1], cfg[2]
+                poll = cfg[3] if len(cfg) > 3 else 0.0
+                venv = BatchedSubprocVecEnv([functools.partial(_clocked_env, env_id)] * (w * k), n_workers=w, poll_s=poll)
+                n, serial[key], per_round = w * k, k, max(1, n_steps // rounds // k)
+                space = venv.action_space
+                calls[key] = venv.env_method
+            else:
+                kwargs = {}
+                if mode == "async_spin":
+                    from .vector_worker import spinning_async_worker
+
+                    kwargs = dict(vector_kwargs={"worker": spinning_async_worker})
+                n = cfg[1]
+                venv = gym.make_vec(
+                    env_id, num_envs=n, vectorization_mode="sync" if mode == "sync" else "async", wrappers=[_step_clock], **kwargs
+                )
+                serial[key], per_round = (n if mode == "sync" else 1), max(1, n_steps // rounds)
+                space = venv.single_action_space
+                calls[key] = venv.call
+            n_total[key] = n
             rng = np.random.default_rng(seed)
-            shape = venv.single_action_space.shape
-            acts[(mode, k)] = random_actions(env_id, venv.single_action_space, rng, per_round * rounds * k).reshape(
-                (rounds, per_round, k) + shape
-            )
-            venv.reset(seed=seed)
-            for a in acts[(mode, k)][0, :5]:  # warm-up: first steps, lazy tables in the workers
+            acts[key] = random_actions(env_id, space, rng, per_round * rounds * n).reshape((rounds, per_round, n) + space.shape)
+            if mode == "batched":
+                venv.seed(seed)
+                venv.reset()
+            else:
+                venv.reset(seed=seed)
+            for a in acts[key][0, :5]:  # warm-up: first steps, lazy tables in the workers
                 venv.step(a)
-            venvs[(mode, k)] = venv
+            venvs[key] = venv
         load0 = load_average()
         rates = {key: [] for key in venvs}
         clocks = {key: np.zeros(3) for key in venvs}
         for r in range(rounds):
             for key, venv in venvs.items():
-                venv.call("step_clock", True)
+                calls[key]("step_clock", True)
                 t0 = time.perf_counter()
                 for a in acts[key][r]:
                     venv.step(a)
                 dt = time.perf_counter() - t0
-                rates[key].append(per_round * key[1] / dt)
-                clocks[key] += np.sum(np.array(venv.call("step_clock")), axis=0)
+                rates[key].append(acts[key].shape[1] * n_total[key] / dt)
+                clocks[key] += np.sum(np.array(calls[key]("step_clock")), axis=0)
         load1 = load_average()
     finally:
         for venv in venvs.values():
             venv.close()
     out = {}
-    for (mode, k), r in rates.items():
-        n_env_steps, wall, cpu = (float(x) for x in clocks[(mode, k)])
-        vec_step = float(np.median([k / x for x in r]))  # seconds per vector step
+    for key, r in rates.items():
+        n_env_steps, wall, cpu = (float(x) for x in clocks[key])
+        vec_step = float(np.median([n_total[key] / x for x in r]))  # seconds per vector step
         worker = wall / max(n_env_steps, 1)
-        out[f"{mode}_{k}"] = dict(
+        out[key] = dict(
             steps_per_s=float(np.median(r)),
             steps_per_s_rounds=[float(x) for x in r],
+            n_envs=n_total[key],
             worker_step_ms=1e3 * worker,
             worker_step_cpu_ms=1e3 * cpu / max(n_env_steps, 1),
-            # sync: the sub-envs step one after the other; async: side by side
-            ipc_ms=1e3 * (vec_step - (k * worker if mode == "sync" else worker)),
+            # sync: the sub-envs step one after the other; async: side by side; batched: each
+            # worker steps its envs one after the other, the workers side by side
+            ipc_ms=1e3 * (vec_step - serial[key] * worker),
             load_average=max(load0, load1),
         )
     return out
@@ -415,8 +473,17 @@ def measure_envs(quick=False, progress=print):
             )
     scaling_ids = ids[:1] if quick else ids
     physics_par = {}
+    notes = []
+    k = 2 if quick else ENVS_PER_WORKER
+    batched = (("batched", 1, k), ("batched", 2, k)) + ((("batched", 2, 4), ("batched", 2, k, 5e-4)) if not quick else ())
+    try:
+        import stable_baselines3  # noqa: F401  (BatchedSubprocVecEnv is an SB3 VecEnv)
+    except ImportError:
+        batched = ()
+        notes.append("stable-baselines3 not installed: the batched vector env (softarm_env.vector) is not measured; "
+                     "async_scaling_2 is Gymnasium's AsyncVectorEnv figure")
     for env_id in scaling_ids:
-        configs = (("sync", 1), ("sync", 2), ("async", 1), ("async", 2), ("async_spin", 2))
+        configs = (("sync", 1), ("sync", 2), ("async", 1), ("async", 2), ("async_spin", 2)) + batched
         vector[env_id] = vector_scaling(env_id, n_steps=15 if quick else 300, rounds=1 if quick else 3, configs=configs)
         physics_par[env_id] = physics_parallelism(env_id, 0.3 if quick else 1.5)
         if progress:
@@ -425,22 +492,37 @@ def measure_envs(quick=False, progress=print):
                 + ", ".join(f"{k} {v['steps_per_s']:.0f}/s (ipc {v['ipc_ms']:.2f} ms)" for k, v in vector[env_id].items())
                 + f"; 2 processes of its raw physics: {physics_par[env_id]:.2f}x"
             )
-    ratios = [v["async_2"]["steps_per_s"] / v["sync_1"]["steps_per_s"] for v in vector.values()]
-    scaling = float(math.exp(np.mean(np.log(ratios))))
-    spin_ratios = [v["async_spin_2"]["steps_per_s"] / v["sync_1"]["steps_per_s"] for v in vector.values()]
+    def scaling(key):
+        """Geometric mean over the ids of (configuration ``key``) / (sync, 1), and the per-id ratios."""
+        ratios = {e: v[key]["steps_per_s"] / v["sync_1"]["steps_per_s"] for e, v in vector.items()}
+        return float(math.exp(np.mean(np.log(list(ratios.values()))))), ratios
+
+    gym_async, gym_async_per_env = scaling("async_2")
+    headline = f"batched_2x{k}" if batched else "async_2"
+    async_2, async_2_per_env = scaling(headline)
     parallelism = machine_parallelism(0.5 if quick else 2.0)
     if progress:
         progress(f"  machine parallelism now (2 busy processes over 1): {parallelism:.2f}x")
-    return dict(
+    out = dict(
         env_steps_per_s=steps_per_s,
         env_overhead_ratio=overhead,
         elastica_fraction=fraction,
         env_details=details,
         vector=vector,
-        async_scaling_2=scaling,
-        async_scaling_2_per_env={k: r for k, r in zip(vector, ratios)},
+        # binding figure: the project's async vector env with 2 workers over one plain env (see the module docstring)
+        async_scaling_2=async_2,
+        async_scaling_2_config=headline,
+        async_scaling_2_per_env=async_2_per_env,
+        # Gymnasium's AsyncVectorEnv, one env per worker, 2 workers (the figure of sessions 1-2)
+        gym_async_scaling_2=gym_async,
+        gym_async_scaling_2_per_env=gym_async_per_env,
         # the same with the worker that polls before blocking (softarm_env.bench.vector_worker)
-        async_spin_scaling_2=float(math.exp(np.mean(np.log(spin_ratios)))),
+        async_spin_scaling_2=scaling("async_spin_2")[0],
         machine_parallelism_2=parallelism,
         physics_parallelism_2=physics_par,
     )
+    if batched:
+        out[f"batched_scaling_1x{k}"] = scaling(f"batched_1x{k}")[0]  # batching alone, in 1 worker
+    if notes:
+        out["env_notes"] = notes
+    return out

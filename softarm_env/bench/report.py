@@ -74,7 +74,12 @@ def format_table(result):
                 + ", ".join(f"{k} {d['worker_step_ms']:.2f}/{d['worker_step_cpu_ms']:.2f} + {d['ipc_ms']:.2f}" for k, d in v.items())
             )
     if "async_scaling_2" in result:
-        lines.append(f"  async scaling, 2 workers over 1 env: {result['async_scaling_2']:.2f}x")
+        cfg = result.get("async_scaling_2_config", "async_2")
+        lines.append(f"  async scaling, 2 workers over 1 plain env ({cfg}): {result['async_scaling_2']:.2f}x")
+    if "gym_async_scaling_2" in result:
+        lines.append(f"  Gymnasium AsyncVectorEnv, 2 workers of 1 env each, over 1 plain env: {result['gym_async_scaling_2']:.2f}x")
+    for key in [k for k in result if k.startswith("batched_scaling_")]:
+        lines.append(f"  the project's vector env with 1 worker ({key[len('batched_scaling_'):]}) over 1 plain env: {result[key]:.2f}x")
     if "async_spin_scaling_2" in result:
         lines.append(f"  the same with workers that poll before blocking (async_spin): {result['async_spin_scaling_2']:.2f}x")
     if "machine_parallelism_2" in result:

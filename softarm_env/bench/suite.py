@@ -88,7 +88,7 @@ def run_bench(json_path: str | None = None, quick: bool = False, *, plot_path: s
     say("environments")
     env_res = envs.measure_envs(quick=quick, progress=say)
     result.update(env_res)
-    result["env_notes"] = [
+    result["env_notes"] = list(env_res.get("env_notes", [])) + [
         f"shared machine: load average {load_average():.1f} on {cpu_count()} cores during the run; "
         "scaling figures are depressed by other processes"
     ]

@@ -18,10 +18,12 @@ from .reach import (
     OptimalArm,
     RadialReach,
     ReachExtrema,
+    ReachingArm,
     optimal_arm,
     phi_max,
     phi_snap,
     radial_reach,
     reach_extrema,
+    reaching_arm,
 )
 from .sleeve import configurational_force, sleeve_equilibrium_load, simulate_release, simulate_release_physical, transition_load, transition_loads, lowest_ejecting_load, release_map, ReleaseResult  # noqa: E501

@@ -278,3 +278,75 @@ def optimal_arm(phi) -> OptimalArm:
         alpha=rr.alpha,
         on_boundary=bool(boundary),
     )
+
+
+@dataclass(frozen=True)
+class ReachingArm:
+    """Shortest arm whose stable quasi-static tip lies on a given point (inverse of eq. 4.3).
+
+    Fields: arm_length l sqrt(P/B) [-] and load_ratio P/Pcr = (2 l sqrt(P/B) / pi)^2 (eq. 5.5);
+    alpha, the clamp angle [rad] in [0, pi] (the point's side); error, the distance [-, in
+    sqrt(B/P)] between the point and that tip: 0 up to the root tolerance when the point is
+    reachable in the length range, else the arm of the range that comes closest along the ray.
+    """
+
+    arm_length: float
+    load_ratio: float
+    alpha: float
+    error: float
+
+
+def reaching_arm(phi, radius, arm_range) -> ReachingArm:
+    r"""Shortest arm length in ``arm_range`` whose stable tip reaches the point (phi, radius).
+
+    For a fixed weight P and stiffness B, an arm of length l has the load ratio
+    P/Pcr = 4 P l^2 / (pi^2 B) (eq. 5.5), and its stable tip meets the ray of polar angle phi
+    (from the downward vertical) at the radius rho(l) = l r(P/Pcr, phi)/l of :func:`radial_reach`.
+    The point is reached where rho(l) = radius: rho is unimodal in l with its maximum at the
+    optimal arm of eq. (5.9), so there are up to two roots; the shorter one (the lower load ratio,
+    further from any snap-back) is returned. Lengths are in units of sqrt(B/P): ``radius`` and
+    ``arm_range`` = (lo, hi) with 0 < lo < hi; phi in [0, pi] rad. Grid scan of rho over 16
+    lengths (and a refined maximum, when the band of lengths that reach lies between grid
+    points), then Brent's method to 1e-10. If no length in the range reaches the point, the arm
+    whose rho comes closest to ``radius`` is returned with its ``error`` > 0 (or the shortest arm,
+    if even that one reaches beyond the point).
+    """
+    phi, radius = float(phi), float(radius)
+    if not (math.isfinite(phi) and 0.0 <= phi <= math.pi):
+        raise ValueError(f"phi must lie in [0, pi] rad, got {phi!r}")
+    if not (math.isfinite(radius) and radius > 0.0):
+        raise ValueError(f"radius must be a finite length > 0 [sqrt(B/P)], got {radius!r}")
+    try:
+        lo, hi = (float(v) for v in arm_range)
+    except (TypeError, ValueError):
+        raise ValueError(f"arm_range must be a pair (lo, hi) of lengths [sqrt(B/P)], got {arm_range!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
+        raise ValueError(f"arm_range must satisfy 0 < lo < hi [sqrt(B/P)], got {arm_range!r}")
+
+    def load(arm):
+        return (2.0 * arm / math.pi) ** 2
+
+    def reach(arm):
+        rr = _radial_reach(load(arm), phi)
+        return (-math.inf, math.nan) if rr is None else (arm * rr.radius, rr.alpha)
+
+    grid = np.linspace(lo, hi, 16)
+    rho = np.array([reach(a)[0] for a in grid])
+    if not np.isfinite(rho).any():
+        raise ValueError(f"phi = {phi!r} rad is beyond the stable reach of every arm in arm_range {arm_range!r}")
+    above = np.flatnonzero(rho >= radius)
+    if above.size == 0:
+        # The band of lengths that reach can be narrower than the grid (points near r_max): refine the maximum.
+        i = int(np.argmax(rho))
+        left, right = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+        res = optimize.minimize_scalar(lambda a: -reach(a)[0], bounds=(left, right), method="bounded", options={"xatol": 1e-10})
+        peak = float(res.x)
+        reached = reach(peak)[0] >= radius
+        arm = float(optimize.brentq(lambda a: reach(a)[0] - radius, left, peak, xtol=1e-10)) if reached else peak
+    elif above[0] == 0:
+        arm = lo
+    else:
+        i = int(above[0])
+        arm = float(optimize.brentq(lambda a: reach(a)[0] - radius, grid[i - 1], grid[i], xtol=1e-10))
+    rho_arm, alpha = reach(arm)
+    return ReachingArm(arm, load(arm), float(alpha), abs(radius - rho_arm))

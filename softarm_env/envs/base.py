@@ -166,6 +166,7 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     if r <= 1.0:
         x, y = primary_tip_or_none(r, a)
         return x, y, 0
+    solved = None  # (alpha - 2 pi prefer, its tip): solved once, also for _select_branch
     if prefer is not None and tip_xy_over_l is not None:
         # The first candidate of _select_branch, without building the candidate list (the common
         # case inside step: the rod stays on its branch); the same operations, so the same answer.
@@ -178,10 +179,13 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
                 dy = y - float(tip_xy_over_l[1])
                 if dx**2 + dy**2 < accept * accept:
                     return x, y, prefer
+            solved = (ak, tip)
 
     def primary(ak):
         if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
             return None
+        if solved is not None and ak == solved[0]:
+            return solved[1]
         return primary_tip_or_none(r, ak)
 
     use_grid = tip_xy_over_l is not None and BranchTipGrid.MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO
@@ -500,8 +504,8 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
     # --- step --------------------------------------------------------------------------------------
     def _check_action(self, action):
         """The action as a tuple of floats clipped to [-1, 1]; ValueError for a wrong shape or NaN/inf."""
-        # A float ndarray (what agents pass) converts exactly by tolist(): float32 and float64
-        # values are both exact as Python floats, so this equals the float64 conversion below.
+        # A float ndarray (what agents pass) converts exactly by tolist(): float16/32/64 values are
+        # all exact as Python floats, so this equals the float64 conversion below.
         if type(action) is np.ndarray and action.dtype.char in "efd" and action.shape == self._action_shape:
             vals = action.tolist()
         else:

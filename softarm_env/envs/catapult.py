@@ -340,39 +340,50 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self.arm.set_clamp_target(a[0] * self._max_speed)
         if not self._released:
             self._release_count = self._release_count + 1 if a[1] > self._release_threshold else 0
-        if not self._released and self._release_count >= self._release_hold:
-            self.arm.release_tip()
-            # Free flight exactly ballistic: drop the (Rayleigh) damping of the tip dofs.
-            self.arm.model.dof_damping[self._tip_dofs] = 0.0
-            self._released = True
-        self._prev_tip = self.arm.tip_position()
+            if self._release_count >= self._release_hold:
+                self.arm.release_tip()
+                # Free flight exactly ballistic: drop the (Rayleigh) damping of the tip dofs.
+                self.arm.model.dof_damping[self._tip_dofs] = 0.0
+                self._released = True
+        if self._released:  # the landing interpolation, the only reader of the previous tip, is for the flight
+            self._prev_tip = self.arm.tip_position()
 
     def _update_features(self):
+        """Everything the observation, reward and info of a step read from the simulation, read once.
+
+        Positions as Python floats for the arithmetic (the same IEEE operations as on the numpy
+        scalars they come from); the landing prediction stays a numpy float64 as it always was.
+        """
         arm = self.arm
-        self._tip = arm.tip_position()
-        self._vel = arm.tip_velocity()
-        self._alpha = arm.clamp_angle()
+        self._tip = tip = arm.tip_position()
+        self._vel = vel = arm.tip_velocity()
+        self._xy = (x, y) = tip.tolist()
+        self._vxy = (vx, vy) = vel.tolist()
+        self._alpha = alpha = arm.clamp_angle()
         ell = self._ell
-        self._pred = self._table.predict(self._alpha, (self._tip[0] / ell, self._tip[1] / ell), prefer=self._pred[2])
-        self._land_pred = ballistic_landing(
-            self._tip[0], self._tip[1], self._vel[0], self._vel[1], self._ground_y, self._g
-        )
+        self._pred = self._table.predict(alpha, (x / ell, y / ell), prefer=self._pred[2])
+        self._land_pred = np.float64(ballistic_landing(x, y, vx, vy, self._ground_y, self._g))
+        self._clamp_vel = arm.clamp_velocity()
+        self._clamp_mom = arm.clamp_moment()
 
     def _observe(self):
         ell = self._ell
         a = self._alpha
+        x, y = self._xy
+        vx, vy = self._vxy
+        vs = self._vscale
         margin = 2.0 if not math.isfinite(self._alpha_s) else min(max((self._alpha_s - a) / math.pi, -2.0), 2.0)
         return np.array(
             [
-                self._tip[0] / ell,
-                self._tip[1] / ell,
-                self._vel[0] / self._vscale,
-                self._vel[1] / self._vscale,
+                x / ell,
+                y / ell,
+                vx / vs,
+                vy / vs,
                 math.cos(a),
                 math.sin(a),
                 a / math.pi,
-                self.arm.clamp_velocity() / self._max_speed,
-                self.arm.clamp_moment() / (self._load_ratio * self._pcr * ell),
+                self._clamp_vel / self._max_speed,
+                self._clamp_mom / (self._load_ratio * self._pcr * ell),
                 1.0 if self._released else 0.0,
                 self._pred[0],
                 self._pred[1],
@@ -406,27 +417,24 @@ class SoftArmCatapultEnv(SoftArmEnv):
 
     def _task_step(self, a):
         self._update_features()
-        terms = dict.fromkeys(self._reward_keys, 0.0)
         was_landed = self._landed
-        if self._fast_flight and self._released:
-            self._fly_to_the_ground()
-        self._detect_landing()
-        if self._landed and not was_landed:
-            terms["reward_distance"] = self._w_distance * self._landing_x / self._ell
+        if self._released:
+            if self._fast_flight:
+                self._fly_to_the_ground()
+            self._detect_landing()
+        r_distance = self._w_distance * self._landing_x / self._ell if self._landed and not was_landed else 0.0
         # One potential per shaping term, so that each is reported on its own.
         new = self._potential_parts()
         old = self._phi_parts
         self._phi_parts = new
-        terms["reward_landing_shaping"] = self._gamma * new[0] - old[0]
-        terms["reward_snap_shaping"] = self._gamma * new[1] - old[1]
-        terms["reward_energy_shaping"] = self._gamma * new[2] - old[2]
-        terms["reward_ctrl"] = -self._w_ctrl * a[0] * a[0]
-        reward = 0.0
-        for v in terms.values():
-            reward += v
-        info = self._info()
-        info.update(terms)
-        return reward, self._landed, info
+        gamma = self._gamma
+        r_landing = gamma * new[0] - old[0]
+        r_snap = gamma * new[1] - old[1]
+        r_energy = gamma * new[2] - old[2]
+        r_ctrl = -self._w_ctrl * a[0] * a[0]
+        # summed in the order of _reward_keys, starting from 0.0 (the reward is their sum exactly)
+        reward = 0.0 + r_distance + r_landing + r_snap + r_energy + r_ctrl
+        return reward, self._landed, self._info(r_distance, r_landing, r_snap, r_energy, r_ctrl)
 
     def _potential_parts(self):
         """(landing, snap, energy) shaping potentials, all >= 0; see the class docstring."""
@@ -443,18 +451,22 @@ class SoftArmCatapultEnv(SoftArmEnv):
             energy = self._w_energy * float(np.interp(self._alpha, grid, vals))
         return (landing, snap, energy)
 
-    def _info(self):
-        arm = self.arm
+    def _info(self, r_distance=0.0, r_landing=0.0, r_snap=0.0, r_energy=0.0, r_ctrl=0.0):
+        """The info dict of a step (the reward terms given) or of a reset (all terms 0), in one literal."""
         ell = self._ell
-        pred = np.array([self._pred[0] * ell, self._pred[1] * ell])
-        err = float(np.hypot(*(self._tip - pred)))
+        px = self._pred[0] * ell
+        py = self._pred[1] * ell
+        pred = np.array([px, py])
+        x, y = self._xy
+        err = float(np.hypot(x - px, y - py))  # np.hypot, as before: math.hypot may round differently
+        tip = self._tip
         return {
-            "tip_position": self._tip,
+            "tip_position": tip,
             "tip_velocity": self._vel,
             "clamp_angle": self._alpha,
-            "clamp_velocity": arm.clamp_velocity(),
+            "clamp_velocity": self._clamp_vel,
             "outer_length": ell,
-            "clamp_moment": arm.clamp_moment(),
+            "clamp_moment": self._clamp_mom,
             "load_ratio": self._load_ratio,
             "snap_angle": self._alpha_s,
             "released": self._released,
@@ -464,9 +476,15 @@ class SoftArmCatapultEnv(SoftArmEnv):
             "elastica_tip": pred,
             "elastica_branch": self._pred[2],
             # Verification pair (meaningful while the mass is attached: the analysis' load case).
-            "verification_tip_sim": self._tip,
+            "verification_tip_sim": tip,
             "verification_tip_elastica": pred,
             "verification_error": err / ell,
+            # the reward terms, in the order of _reward_keys
+            "reward_distance": r_distance,
+            "reward_landing_shaping": r_landing,
+            "reward_snap_shaping": r_snap,
+            "reward_energy_shaping": r_energy,
+            "reward_ctrl": r_ctrl,
         }
 
     def _reset_info(self):

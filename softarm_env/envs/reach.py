@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import utils
 from scipy.interpolate import CubicSpline
 
-from ..elastica import optimal_arm
+from ..elastica import optimal_arm, reaching_arm
 from ..elastica.clamp_fast import stable_branch_state
 from ..models import ArmModel, Damping
 from ..models.backends import resolve_backend
@@ -93,7 +93,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
-    `Box(-inf, inf, (20,), float32)`; `env.observation_structure` gives the slices in this order.
+    `Box(-inf, inf, (22,), float32)`; `env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
     |-------|----------------|--------------------------------------------------------------------|------|
@@ -109,6 +109,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 16-17 | elastica_error | (target - elastica tip) / L                                        | -    |
     | 18    | snap_margin    | (alpha_s(l) - abs(alpha)) / pi, clipped to [-2, 2] (2 if P <= Pcr) | -    |
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
+    | 20-21 | elastica_configuration | (alpha_e / pi, l_e / L): the shortest arm in `length_range` whose quasi-static tip is the target, and its clamp angle (`softarm_env.elastica.reaching_arm`, once per episode) | - |
 
     ## Rewards
     reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_length +
@@ -203,7 +204,8 @@ class SoftArmReachEnv(SoftArmEnv):
     ## Version History
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
       step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
-      reward terms reward_proximity, reward_settle and reward_length, and `action_mode`.
+      reward terms reward_proximity, reward_settle and reward_length, `action_mode`, and the
+      observation elastica_configuration.
     """
 
     _reward_keys = (
@@ -333,6 +335,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._target = np.zeros(2)
         self._opt = (0.0, l_mid)
         self._optimal_target = False
+        self._reaching = (0.0, l_mid)
         self._phi = 0.0
         self._psi = 0.0
         self._init_base(
@@ -350,6 +353,7 @@ class SoftArmReachEnv(SoftArmEnv):
                 "elastica_error": 2,
                 "snap_margin": 1,
                 "load_ratio": 1,
+                "elastica_configuration": 2,
             },
             frame_skip=frame_skip,
             render_mode=render_mode,
@@ -366,6 +370,11 @@ class SoftArmReachEnv(SoftArmEnv):
     @property
     def target(self):
         return self._target.copy()
+
+    @property
+    def elastica_configuration(self):
+        """(alpha_e [rad], l_e [m]): the shortest allowed arm whose quasi-static tip is the target (observation)."""
+        return self._reaching
 
     @property
     def action_mode(self):
@@ -404,6 +413,15 @@ class SoftArmReachEnv(SoftArmEnv):
             self._target = np.array([side * radius * math.sin(phi), -radius * math.cos(phi)])
             self._opt = (side * float(alphas(phi)), float(lengths(phi)) * self._load_length)
             self._optimal_target = True
+        self._reaching = self._reaching_configuration(self._target)
+
+    def _reaching_configuration(self, target):
+        """(alpha_e [rad], l_e [m]) of the shortest allowed arm whose quasi-static tip is ``target``."""
+        x, y = float(target[0]), float(target[1])
+        phi = math.atan2(abs(x), -y)  # polar angle from the downward vertical, in [0, pi]
+        s = self._load_length
+        arm = reaching_arm(phi, math.hypot(x, y) / s, (self._length_range[0] / s, self._length_range[1] / s))
+        return (math.copysign(arm.alpha, x), arm.arm_length * s)
 
     def _reset_task(self):
         rng = self.np_random
@@ -477,6 +495,8 @@ class SoftArmReachEnv(SoftArmEnv):
                 (tg[0] - p[0]) / L, (tg[1] - p[1]) / L,
                 margin,
                 self._r,
+                self._reaching[0] / math.pi,
+                self._reaching[1] / L,
             ],
             dtype=np.float32,
         )

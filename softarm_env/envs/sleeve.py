@@ -301,33 +301,43 @@ class SoftArmSleeveEnv(SoftArmEnv):
         self.arm.set_clamp_target(-a[0] * self._w_speed)
 
     def _update_features(self):
+        """Everything the observation, reward and info of a step read from the simulation, read once
+        (positions as Python floats: the same IEEE operations as on the numpy scalars)."""
         arm = self.arm
-        self._tip = arm.tip_position()
-        self._vel = arm.tip_velocity()
-        self._alpha = math.pi - arm.clamp_angle()
+        self._tip = tip = arm.tip_position()
+        self._vel = vel = arm.tip_velocity()
+        self._xy = (x, y) = tip.tolist()
+        self._vxy = vel.tolist()
+        self._alpha = a = math.pi - arm.clamp_angle()
         self._ell = arm.outer_length()
+        self._ell_rate = arm.outer_length_rate()
+        self._clamp_vel = arm.clamp_velocity()
+        self._clamp_mom = arm.clamp_moment()
         self._lam = self._ell / self._ell0
         self._p_now = self._mass * self._g * self._ell**2 / self._bending
-        a = self._alpha
         self._p_eq = sleeve_equilibrium_load(a) if 0.0 <= a <= 0.5 * math.pi else 0.0
         self._ptr_now = self._p_tr(a)
         # Quasi-static clamped elastica of the current outer length (the sleeve exit as a clamp).
         ell = max(self._ell, 1e-6)
         r = min(max(self._p_now * math.pi**2 / 4.0, 1e-9), 25.0)
-        px, py, self._branch = branch_prediction(r, math.pi - a, self._tip / ell, prefer=self._branch)
-        self._pred = np.array([px * ell, py * ell])
-        self._verr = float(np.hypot(*(self._tip - self._pred))) / ell
+        px, py, self._branch = branch_prediction(r, math.pi - a, (x / ell, y / ell), prefer=self._branch)
+        px *= ell
+        py *= ell
+        self._pred = np.array([px, py])
+        self._verr = float(np.hypot(x - px, y - py)) / ell  # np.hypot as before (math.hypot may round differently)
 
     def _observe(self):
         a = self._alpha
+        x, y = self._xy
+        vx, vy = self._vxy
         return np.array(
             [
                 self._lam,
-                self.arm.outer_length_rate() / self._vscale,
+                self._ell_rate / self._vscale,
                 math.cos(a), math.sin(a), a / math.pi,
-                -self.arm.clamp_velocity() / self._w_speed,
-                self._tip[0] / self._ell0, self._tip[1] / self._ell0,
-                self._vel[0] / self._vscale, self._vel[1] / self._vscale,
+                -self._clamp_vel / self._w_speed,
+                x / self._ell0, y / self._ell0,
+                vx / self._vscale, vy / self._vscale,
                 self._p_now,
                 self._p,
                 self._p_eq,
@@ -345,29 +355,29 @@ class SoftArmSleeveEnv(SoftArmEnv):
         elif self._lam > self._lim[1]:
             self._outcome = "ejection"
         ended = self._outcome is not None
-        terms = {
-            "reward_hold": 0.0 if ended else self._w_hold,
-            "reward_length": -self._w_len * abs(self._lam - self._target),
-            "reward_ctrl": -self._w_ctrl * float(a[0]) ** 2,
-            "reward_termination": -self._penalty if ended else 0.0,
-        }
-        reward = 0.0
-        for v in terms.values():
-            reward += v
-        info = self._info()
-        info.update(terms)
-        return reward, ended, info
+        r_hold = 0.0 if ended else self._w_hold
+        r_length = -self._w_len * abs(self._lam - self._target)
+        r_ctrl = -self._w_ctrl * float(a[0]) ** 2
+        r_termination = -self._penalty if ended else 0.0
+        # summed in the order of _reward_keys, starting from 0.0 (the reward is their sum exactly)
+        reward = 0.0 + r_hold + r_length + r_ctrl + r_termination
+        return reward, ended, self._info(r_hold, r_length, r_ctrl, r_termination)
 
-    def _info(self):
+    def _info(self, r_hold=0.0, r_length=0.0, r_ctrl=0.0, r_termination=0.0):
+        """The info dict of a step (the reward terms given) or of a reset (all terms 0), in one literal.
+
+        Every array is the caller's own: ``_tip`` and ``_pred`` are replaced, never written, by the
+        next ``_update_features``, so they are handed out once and copied for their second entry.
+        """
         return {
-            "tip_position": self._tip.copy(),
-            "tip_velocity": self._vel.copy(),
+            "tip_position": self._tip,
+            "tip_velocity": self._vel,
             "sleeve_angle": self._alpha,
             "clamp_angle": math.pi - self._alpha,
-            "clamp_velocity": self.arm.clamp_velocity(),
+            "clamp_velocity": self._clamp_vel,
             "outer_length": self._ell,
             "length_ratio": self._lam,
-            "clamp_moment": self.arm.clamp_moment(),
+            "clamp_moment": self._clamp_mom,
             "load": self._p_now,
             "release_load": self._p,
             "p_eq": self._p_eq,
@@ -375,10 +385,15 @@ class SoftArmSleeveEnv(SoftArmEnv):
             "outcome": self._outcome or "held",
             "is_success": self._outcome is None,
             "final_error": abs(self._lam - self._target),
-            "elastica_tip": self._pred.copy(),
+            "elastica_tip": self._pred,
             "verification_tip_sim": self._tip.copy(),
             "verification_tip_elastica": self._pred.copy(),
             "verification_error": self._verr,
+            # the reward terms, in the order of _reward_keys
+            "reward_hold": r_hold,
+            "reward_length": r_length,
+            "reward_ctrl": r_ctrl,
+            "reward_termination": r_termination,
         }
 
     def _reset_info(self):
