@@ -154,8 +154,8 @@ def radial_reach(load_ratio, phi) -> RadialReach:
     return out
 
 
-def _radial_reach(r: float, phi: float) -> RadialReach | None:
-    grid = _psi_grid(r)
+def _radial_reach(r: float, phi: float, n_grid: int = _N_GRID) -> RadialReach | None:
+    grid = _psi_grid(r, n_grid)
     _, x, y = _tip(r, grid)
     g = _tip_phi(x, y) - phi
     g[0] = -phi  # the hanging rod, phi = 0 (avoid the 2 pi wrap of atan2 at x = 0-)
@@ -296,6 +296,11 @@ class ReachingArm:
     error: float
 
 
+# The psi grid only brackets the crossings that Brent's method then refines: a quarter of the
+# default is enough on the stable branch and makes the inverse ~3x cheaper (it runs at every reset).
+_N_GRID_INVERSE = 201
+
+
 def reaching_arm(phi, radius, arm_range) -> ReachingArm:
     r"""Shortest arm length in ``arm_range`` whose stable tip reaches the point (phi, radius).
 
@@ -327,7 +332,7 @@ def reaching_arm(phi, radius, arm_range) -> ReachingArm:
         return (2.0 * arm / math.pi) ** 2
 
     def reach(arm):
-        rr = _radial_reach(load(arm), phi)
+        rr = _radial_reach(load(arm), phi, _N_GRID_INVERSE)
         return (-math.inf, math.nan) if rr is None else (arm * rr.radius, rr.alpha)
 
     grid = np.linspace(lo, hi, 16)
