@@ -150,8 +150,10 @@ def test_reaching_arm_near_the_optimum_and_out_of_reach():
 
 
 def test_reach_observes_the_reaching_arm():
-    env = gym.make("SoftArmReach-v0", target_mode="workspace")
+    assert gym.make("SoftArmReach-v0").observation_space.shape == (20,)
+    env = gym.make("SoftArmReach-v0", target_mode="workspace", reaching_arm_observation=True)
     obs, _ = env.reset(seed=3)
+    assert obs.shape == (22,)
     u = env.unwrapped
     alpha_e, l_e = u.elastica_configuration
     sl = u._obs_slices["elastica_configuration"]

@@ -19,6 +19,7 @@ from .base import (
     SoftArmEnv,
     branch_prediction,
     check_choice,
+    check_bool,
     check_int,
     check_number,
     check_range,
@@ -93,7 +94,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
-    `Box(-inf, inf, (22,), float32)`; `env.observation_structure` gives the slices in this order.
+    `Box(-inf, inf, (20,), float32)` (22 with `reaching_arm_observation=True`); `env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
     |-------|----------------|--------------------------------------------------------------------|------|
@@ -109,7 +110,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 16-17 | elastica_error | (target - elastica tip) / L                                        | -    |
     | 18    | snap_margin    | (alpha_s(l) - abs(alpha)) / pi, clipped to [-2, 2] (2 if P <= Pcr) | -    |
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
-    | 20-21 | elastica_configuration | (alpha_e / pi, l_e / L): the shortest arm in `length_range` whose quasi-static tip is the target, and its clamp angle (`softarm_env.elastica.reaching_arm`, once per episode) | - |
+    | 20-21 | elastica_configuration | only with `reaching_arm_observation=True`: (alpha_e / pi, l_e / L), the shortest arm in `length_range` whose quasi-static tip is the target, and its clamp angle (`softarm_env.elastica.reaching_arm`, solved at each reset: 5-30 ms) | - |
 
     ## Rewards
     reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_length +
@@ -192,6 +193,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `proximity_speed_scale` | float | `0.1`                                   | m/s   | speed scale of the proximity potential |
     | `settle_weight`        | float | `0.1`                                    | -     | weight of the speed penalty near the target |
     | `length_weight`        | float | `0.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
+    | `reaching_arm_observation` | bool | `False`                               | -     | observe the elastica's reaching arm of the target (2 more entries) |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -205,7 +207,7 @@ class SoftArmReachEnv(SoftArmEnv):
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
       step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
       reward terms reward_proximity, reward_settle and reward_length, `action_mode`, and the
-      observation elastica_configuration.
+      optional observation elastica_configuration.
     """
 
     _reward_keys = (
@@ -239,6 +241,7 @@ class SoftArmReachEnv(SoftArmEnv):
         proximity_speed_scale: float = 0.1,
         settle_weight: float = 0.1,
         length_weight: float = 0.0,
+        reaching_arm_observation: bool = False,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -285,6 +288,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._prox_speed = check_number("proximity_speed_scale", proximity_speed_scale, 0.0, low_open=True)
         self._w_settle = check_number("settle_weight", settle_weight, 0.0)
         self._w_length = check_number("length_weight", length_weight, 0.0)
+        self._observe_reaching = check_bool("reaching_arm_observation", reaching_arm_observation)
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -353,7 +357,7 @@ class SoftArmReachEnv(SoftArmEnv):
                 "elastica_error": 2,
                 "snap_margin": 1,
                 "load_ratio": 1,
-                "elastica_configuration": 2,
+                **({"elastica_configuration": 2} if self._observe_reaching else {}),
             },
             frame_skip=frame_skip,
             render_mode=render_mode,
@@ -373,7 +377,8 @@ class SoftArmReachEnv(SoftArmEnv):
 
     @property
     def elastica_configuration(self):
-        """(alpha_e [rad], l_e [m]): the shortest allowed arm whose quasi-static tip is the target (observation)."""
+        """(alpha_e [rad], l_e [m]): the shortest allowed arm whose quasi-static tip is the target
+        (solved at reset with ``reaching_arm_observation=True``, else the placeholder (0, l_mid))."""
         return self._reaching
 
     @property
@@ -413,7 +418,8 @@ class SoftArmReachEnv(SoftArmEnv):
             self._target = np.array([side * radius * math.sin(phi), -radius * math.cos(phi)])
             self._opt = (side * float(alphas(phi)), float(lengths(phi)) * self._load_length)
             self._optimal_target = True
-        self._reaching = self._reaching_configuration(self._target)
+        if self._observe_reaching:
+            self._reaching = self._reaching_configuration(self._target)
 
     def _reaching_configuration(self, target):
         """(alpha_e [rad], l_e [m]) of the shortest allowed arm whose quasi-static tip is ``target``."""
@@ -481,7 +487,7 @@ class SoftArmReachEnv(SoftArmEnv):
         a_s = self._alpha_s(self._r)
         margin = 2.0 if not math.isfinite(a_s) else min(max((a_s - abs(a)) / math.pi, -2.0), 2.0)
         t, p, tg = self._tip, self._pred, self._target
-        return np.array(
+        obs = np.array(
             [
                 t[0] / L, t[1] / L,
                 self._vel[0] / self._vscale, self._vel[1] / self._vscale,
@@ -495,11 +501,12 @@ class SoftArmReachEnv(SoftArmEnv):
                 (tg[0] - p[0]) / L, (tg[1] - p[1]) / L,
                 margin,
                 self._r,
-                self._reaching[0] / math.pi,
-                self._reaching[1] / L,
             ],
             dtype=np.float32,
         )
+        if self._observe_reaching:
+            obs = np.append(obs, np.float32((self._reaching[0] / math.pi, self._reaching[1] / L)))
+        return obs
 
     def _task_step(self, a):
         self._update_features()
