@@ -49,6 +49,14 @@ CASES = {
     "sleeve": ("SoftArmSleeve-v0", {}, 1000, 5),
     "sleeve_wide": ("SoftArmSleeve-v0", dict(p_range=(0.5, 6.0), length_limits=(0.1, 1.95)), 400, 8),
 }
+# Not asserted (reach.py changes with its rewards): print their digests before and after a change
+# of reach.py with `python tests/test_envs_bitwise_fast.py reach reach_setpoint reach_optimal reach_mixed`.
+REACH_CASES = {
+    "reach": ("SoftArmReach-v0", {}, 800, 3),
+    "reach_setpoint": ("SoftArmReach-v0", dict(action_mode="setpoint"), 600, 4),
+    "reach_optimal": ("SoftArmReach-v0", dict(target_mode="optimal"), 600, 5),
+    "reach_mixed": ("SoftArmReach-v0", dict(target_mode="mixed"), 600, 6),
+}
 SLOW_CASES = {
     "catapult_long": ("SoftArmCatapult-v0", {}, 6000, 13),
     "sleeve_long": ("SoftArmSleeve-v0", {}, 6000, 15),
@@ -89,7 +97,7 @@ def _actions(env_id, space, rng, n):
 
 def rollout_digest(case):
     """SHA-256 hex digest of a seeded rollout of ``CASES[case]`` (see the module docstring)."""
-    env_id, kwargs, steps, seed = {**CASES, **SLOW_CASES}[case]
+    env_id, kwargs, steps, seed = {**CASES, **SLOW_CASES, **REACH_CASES}[case]
     env = gym.make(env_id, **kwargs)
     h = hashlib.sha256()
     obs, info = env.reset(seed=seed)
@@ -145,6 +153,12 @@ def test_long_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
 
 
 if __name__ == "__main__":  # print the constants to record (run with the tree to record on sys.path)
+    import sys
+
+    if sys.argv[1:]:  # only the cases named
+        for c in sys.argv[1:]:
+            print(f"    {c!r}: {rollout_digest(c)!r},")
+        raise SystemExit
     print("PHYSICS_FINGERPRINT =", repr(physics_fingerprint()))
     print("DIGESTS = {")
     for c in {**CASES, **SLOW_CASES}:

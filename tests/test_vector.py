@@ -87,7 +87,9 @@ def test_matches_sequential_stepping_bit_for_bit(reference, n_workers):
 
 
 def test_attributes_methods_and_close():
-    venv = BatchedSubprocVecEnv([lambda: RecordEpisodeStatistics(gym.make(CATAPULT))] * 3, n_workers=1)
+    venv = BatchedSubprocVecEnv(
+        [lambda: RecordEpisodeStatistics(gym.make(CATAPULT, render_mode="rgb_array", width=32, height=24))] * 3, n_workers=1
+    )
     procs = list(venv.processes)
     try:
         assert venv.get_attr("release_hold_steps") == [2, 2, 2]
@@ -103,7 +105,13 @@ def test_attributes_methods_and_close():
         # env_method in the order of the indices asked for
         assert venv.env_method("get_wrapper_attr", "marker", indices=[2, 0, 1][:1]) == [5]
         assert venv.env_method("get_wrapper_attr", "load_ratio", indices=[2, 0]) == [3.0, 3.0]
-        assert venv.render_mode is None
+        assert venv.render_mode == "rgb_array"
+        try:
+            frames = venv.get_images()
+        except VectorWorkerError as err:  # no OpenGL on this machine
+            pytest.skip(f"rendering unavailable: {err.remote_type}")
+        assert [f.shape for f in frames] == [(24, 32, 3)] * 3
+        assert venv.render().shape == (48, 64, 3)  # SB3 tiles the frames 2 x 2
     finally:
         venv.close()
     venv.close()  # twice is fine
