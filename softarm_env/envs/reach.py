@@ -333,10 +333,12 @@ class SoftArmReachEnv(SoftArmEnv):
         tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
         self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 3)
         self._tip_base_damping = m.dof_damping[self._tip_dofs].copy()
+        self._dof_damping = m.dof_damping  # one view (an MjModel attribute builds a new array on each access)
         self._tip_mass = tip_mass
         self._alpha_s = SnapAngleTable(min(self.load_ratio_at(l_max), 25.0))
         self._branch = 0
         self._target = np.zeros(2)
+        self._txy = (0.0, 0.0)
         self._opt = (0.0, l_mid)
         self._optimal_target = False
         self._reaching = (0.0, l_mid)
@@ -365,6 +367,7 @@ class SoftArmReachEnv(SoftArmEnv):
             height=height,
             camera_name=camera_name,
         )
+        self._dt = self.dt  # fixed: model timestep x frame_skip (MujocoEnv computes it on each access)
 
     # ------------------------------------------------------------------------------------------
     def load_ratio_at(self, length):
@@ -409,6 +412,7 @@ class SoftArmReachEnv(SoftArmEnv):
             alpha = float(rng.uniform(0.15 * math.pi, a_hi))  # alpha_t ~ U(0.15 pi, a_hi)
             st = stable_branch_state(r, alpha)
             self._target = np.array([side * float(st.x) * ell, float(st.y) * ell])
+            self._txy = tuple(self._target.tolist())
             self._opt = (side * alpha, ell)
             self._optimal_target = False
         else:
@@ -416,6 +420,7 @@ class SoftArmReachEnv(SoftArmEnv):
             lengths, radii, alphas = optimal_arm_table(*self._phi_range)
             radius = (1.0 - self._margin) * float(radii(phi)) * self._load_length
             self._target = np.array([side * radius * math.sin(phi), -radius * math.cos(phi)])
+            self._txy = tuple(self._target.tolist())
             self._opt = (side * float(alphas(phi)), float(lengths(phi)) * self._load_length)
             self._optimal_target = True
         if self._observe_reaching:
@@ -444,7 +449,7 @@ class SoftArmReachEnv(SoftArmEnv):
 
     def _apply_action(self, a):
         ell = self.arm.outer_length()
-        dt = self.dt
+        dt = self._dt
         l_min, l_max = self._length_range
         if self._setpoint:
             w = self._k_clamp * (a[0] * SETPOINT_ANGLE - self.arm.clamp_angle())
@@ -460,23 +465,38 @@ class SoftArmReachEnv(SoftArmEnv):
         # Tip damper c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at 0.05 l_max.
         ell_d = max(ell, 0.05 * l_max)
         c = 2.0 * self._zeta * math.sqrt(3.0 * self._tip_mass * self._bending / ell_d**3)
-        self.arm.model.dof_damping[self._tip_dofs] = self._tip_base_damping + c
+        self._dof_damping[self._tip_dofs] = self._tip_base_damping + c  # (view cached: MjModel attributes build a new array)
 
     def _update_features(self):
+        """Everything the observation, reward and info of a step read from the simulation, read once
+        (positions as Python floats: the same IEEE operations as on the numpy scalars)."""
         arm = self.arm
-        self._tip = arm.tip_position()
-        self._vel = arm.tip_velocity()
+        self._tip = tip = arm.tip_position()
+        self._vel = vel = arm.tip_velocity()
+        self._xy = (x, y) = tip.tolist()
+        self._vxy = (vx, vy) = vel.tolist()
         self._alpha = arm.clamp_angle()
-        self._ell = max(arm.outer_length(), 1e-6)
-        self._r = min(max(self.load_ratio_at(self._ell), 1e-9), 25.0)
-        px, py, k = branch_prediction(self._r, self._alpha, self._tip / self._ell, prefer=self._branch)
-        self._pred = np.array([px * self._ell, py * self._ell])
+        self._ell = ell = max(arm.outer_length(), 1e-6)
+        self._ell_rate = arm.outer_length_rate()
+        self._clamp_vel = arm.clamp_velocity()
+        self._clamp_mom = arm.clamp_moment()
+        self._feed_force = arm.feed_force()
+        self._r = min(max(self.load_ratio_at(ell), 1e-9), 25.0)
+        px, py, k = branch_prediction(self._r, self._alpha, (x / ell, y / ell), prefer=self._branch)
+        px *= ell
+        py *= ell
+        self._pxy = (px, py)
+        self._pred = np.array([px, py])
         self._branch = k
-        self._dist = float(np.hypot(*(self._tip - self._target)))
-        self._speed = float(np.hypot(*self._vel))
+        tx, ty = self._txy
+        # np.hypot as before (math.hypot may round differently)
+        self._dist = float(np.hypot(x - tx, y - ty))
+        self._speed = float(np.hypot(vx, vy))
+        self._verr = float(np.hypot(x - px, y - py)) / ell
 
     def _potential(self):
-        return -float(np.hypot(*(self._pred - self._target))) / self._ell_ref
+        (px, py), (tx, ty) = self._pxy, self._txy
+        return -float(np.hypot(px - tx, py - ty)) / self._ell_ref
 
     def _proximity(self):
         return math.exp(-self._dist / self._prox_scale - self._speed / self._prox_speed)
@@ -486,19 +506,19 @@ class SoftArmReachEnv(SoftArmEnv):
         a = self._alpha
         a_s = self._alpha_s(self._r)
         margin = 2.0 if not math.isfinite(a_s) else min(max((a_s - abs(a)) / math.pi, -2.0), 2.0)
-        t, p, tg = self._tip, self._pred, self._target
+        (x, y), (vx, vy), (px, py), (tx, ty) = self._xy, self._vxy, self._pxy, self._txy
         obs = np.array(
             [
-                t[0] / L, t[1] / L,
-                self._vel[0] / self._vscale, self._vel[1] / self._vscale,
+                x / L, y / L,
+                vx / self._vscale, vy / self._vscale,
                 math.cos(a), math.sin(a), a / math.pi,
-                self.arm.clamp_velocity() / self._w_speed,
+                self._clamp_vel / self._w_speed,
                 self._ell / L,
-                self.arm.outer_length_rate() / self._v_feed,
-                tg[0] / L, tg[1] / L,
-                (tg[0] - t[0]) / L, (tg[1] - t[1]) / L,
-                p[0] / L, p[1] / L,
-                (tg[0] - p[0]) / L, (tg[1] - p[1]) / L,
+                self._ell_rate / self._v_feed,
+                tx / L, ty / L,
+                (tx - x) / L, (ty - y) / L,
+                px / L, py / L,
+                (tx - px) / L, (ty - py) / L,
                 margin,
                 self._r,
             ],
@@ -515,36 +535,37 @@ class SoftArmReachEnv(SoftArmEnv):
         terminated = success and self._terminate_on_success
         phi_new = 0.0 if terminated else self._potential()
         psi_new = 0.0 if terminated else self._proximity()
-        terms = {
-            "reward_distance": -self._w_dist * self._dist / self._ell_ref,
-            "reward_shaping": self._w_shape * (self._gamma * phi_new - self._phi),
-            "reward_proximity": self._w_prox * (self._gamma * psi_new - self._psi),
-            "reward_settle": -self._w_settle * math.exp(-self._dist / self._prox_scale) * speed / self._prox_speed,
-            "reward_length": -self._w_length * abs(self._ell - self._opt[1]) / self._opt[1] if self._optimal_target else 0.0,
-            "reward_ctrl": -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
-            "reward_success": self._bonus if success else 0.0,
-        }
+        terms = (
+            -self._w_dist * self._dist / self._ell_ref,
+            self._w_shape * (self._gamma * phi_new - self._phi),
+            self._w_prox * (self._gamma * psi_new - self._psi),
+            -self._w_settle * math.exp(-self._dist / self._prox_scale) * speed / self._prox_speed,
+            -self._w_length * abs(self._ell - self._opt[1]) / self._opt[1] if self._optimal_target else 0.0,
+            -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
+            self._bonus if success else 0.0,
+        )
         self._phi = phi_new
         self._psi = psi_new
         self._success = success
-        reward = 0.0
-        for v in terms.values():
-            reward += v
-        info = self._info()
-        info.update(terms)
-        return reward, terminated, info
+        # summed in the order of _reward_keys, starting from 0.0 (the reward is their sum exactly)
+        reward = 0.0 + terms[0] + terms[1] + terms[2] + terms[3] + terms[4] + terms[5] + terms[6]
+        return reward, terminated, self._info(terms)
 
-    def _info(self):
-        arm = self.arm
+    def _info(self, terms=(0.0,) * 7):
+        """The info dict of a step (its reward terms, in the order of _reward_keys) or of a reset (all 0), in one literal.
+
+        ``_tip``, ``_vel`` and ``_pred`` are replaced, never written, by the next ``_update_features``:
+        each is handed out once and copied for its second entry.
+        """
         alpha_opt, ell_opt = self._opt
         return {
-            "tip_position": self._tip.copy(),
-            "tip_velocity": self._vel.copy(),
+            "tip_position": self._tip,
+            "tip_velocity": self._vel,
             "clamp_angle": self._alpha,
-            "clamp_velocity": arm.clamp_velocity(),
+            "clamp_velocity": self._clamp_vel,
             "outer_length": self._ell,
-            "clamp_moment": arm.clamp_moment(),
-            "feed_force": arm.feed_force(),
+            "clamp_moment": self._clamp_mom,
+            "feed_force": self._feed_force,
             "load_ratio": self._r,
             "target": self._target.copy(),
             "distance": self._dist,
@@ -553,11 +574,18 @@ class SoftArmReachEnv(SoftArmEnv):
             "optimal_alpha": alpha_opt,
             "optimal_length": ell_opt,
             "length_error_vs_optimal": abs(self._ell - ell_opt) / ell_opt,
-            "elastica_tip": self._pred.copy(),
+            "elastica_tip": self._pred,
             "elastica_branch": self._branch,
             "verification_tip_sim": self._tip.copy(),
             "verification_tip_elastica": self._pred.copy(),
-            "verification_error": float(np.hypot(*(self._tip - self._pred))) / self._ell,
+            "verification_error": self._verr,
+            "reward_distance": terms[0],
+            "reward_shaping": terms[1],
+            "reward_proximity": terms[2],
+            "reward_settle": terms[3],
+            "reward_length": terms[4],
+            "reward_ctrl": terms[5],
+            "reward_success": terms[6],
         }
 
     def _reset_info(self):
