@@ -92,6 +92,7 @@ def test_tiny_training_run_other_combinations(tmp_path, algo, env_id):
 def test_tiny_training_with_subproc_envs(tmp_path):
     run = _train(tmp_path, "ppo", "SoftArmCatapult-v0", n_envs=2)
     _check_run(run, "ppo", "SoftArmCatapult-v0")
+    assert "vec_env: BatchedSubprocVecEnv" in (run / "config.yml").read_text()
 
 
 def test_cli_rejects_unknown_env_and_bad_override(tmp_path):

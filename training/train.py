@@ -39,7 +39,9 @@ def build_parser():
     p.add_argument("--algo", required=True, choices=ALGOS)
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: YAML, else 1)")
-    p.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc", help="vectorisation for n-envs > 1")
+    p.add_argument("--vec-env", choices=("batched", "subproc", "dummy"), default="batched",
+                   help="vectorisation for n-envs > 1: softarm_env.vector.BatchedSubprocVecEnv (one worker per core, "
+                        "several envs each), SB3's SubprocVecEnv (one process per env) or DummyVecEnv")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE")
@@ -111,6 +113,8 @@ def train(args) -> Path:
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
+    from softarm_env.vector import BatchedSubprocVecEnv
+
     from training.callbacks import SaveVecNormalizeOnBest, TqdmCallback, WallClockLimit
 
     register()
@@ -135,7 +139,7 @@ def train(args) -> Path:
 
     run = _next_run_dir(Path(args.log_folder) / algo, env_id)
     info_keys = _probe_info_keys(env_id, train_env_kwargs)
-    vec_cls = SubprocVecEnv if (n_envs > 1 and args.vec_env == "subproc") else DummyVecEnv
+    vec_cls = {"batched": BatchedSubprocVecEnv, "subproc": SubprocVecEnv}.get(args.vec_env, DummyVecEnv) if n_envs > 1 else DummyVecEnv
     env = make_vec_env(
         functools.partial(make_registered_env, env_id),
         n_envs=n_envs,
