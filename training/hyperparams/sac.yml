@@ -67,6 +67,9 @@ SoftArmReach-v0:
   policy: MlpPolicy
   # One agent for both target distributions: trained on target_mode=mixed, evaluated on
   # workspace targets (success) and on optimal-mode targets (final length vs l*).
+  # Session 3 tried, on top of these settings, the env's length_weight, action_mode=setpoint,
+  # reaching_arm_observation and training episodes that go on after a success (runs 7-11 of
+  # training/RESULTS.md): each did worse than without, so none is used here.
   env_kwargs: {target_mode: mixed}
   # 3-step returns carry the success bonus (+10, terminal) back faster than 1-step TD; a first
   # 1-step run reached a mean evaluation distance of only ~0.25 L after 40k steps (25 min).
