@@ -28,13 +28,13 @@ hyperparams:
   train_freq: 1
   gradient_steps: 1
   target_entropy: -4.0
+  ent_coef: 0.0005
   policy_kwargs:
     net_arch:
     - 128
     - 128
   eval_freq: 10000
   eval_episodes: 10
-  ent_coef: 0.0005
 normalize:
   norm_obs: true
   norm_reward: false
@@ -42,20 +42,20 @@ normalize:
 eval_freq: 10000
 eval_episodes: 10
 command: training/train.py --env SoftArmReach-v0 --algo sac --seed 0 --max-minutes
-  28 --hyperparams ent_coef=0.0005 --log-folder /work/runs/logs_R2 --ship /work/runs/ship_R2/SoftArmReach-v0
-  --ship-best --final-eval 100 --no-progress
-started: '2026-12-14T02:52:17'
+  50 --log-folder /work/runs/logs_R3G --ship /work/runs/ship_R3G/SoftArmReach-v0 --ship-best
+  --final-eval 100 --no-progress
+started: '2026-12-14T05:05:25'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
-wall_time_s: 1680.0
-trained_timesteps: 150463
-max_minutes: 28.0
+wall_time_s: 3000.0
+trained_timesteps: 268573
+max_minutes: 50.0
 stopped_by_wall_clock: true
-finished: '2026-12-14T03:20:19'
+finished: '2026-12-14T05:55:26'
 shipped_checkpoint:
   file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
-  timesteps: 120000
-  eval_return: -26.714961
+  timesteps: 210000
+  eval_return: -21.7402877
