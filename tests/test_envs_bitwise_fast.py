@@ -34,6 +34,11 @@ DIGESTS = {  # case: (digest, episode ends)
     "sleeve_wide": ("ba41da55696f487aa087a2a0d2efbb0d1327594f52921bb35ef8ff4027956a5c", 11),  # one divergence
     "catapult_long": ("4fe52bae0cd24dc5c751e3014ab992ffa1125c0a330581415ec6ac127230bf60", 320),
     "sleeve_long": ("13dcbfc0db401b6ace0ed6afbbbf6a1fcf58b07f8e3837d5a9bcf399198c7820", 138),
+    # Reach: recorded with session 3's reach.py (its reward terms and action modes settled then)
+    "reach": ("1bc24330729b2aac9473c1c7ca8539f33709981fd2b5d76a4f7204ce1c056f4a", 4),
+    "reach_setpoint": ("3ce8c2b849819a53a95a0eac20f89c9e94080c51e25c23cc95009c86d74d9ef8", 3),
+    "reach_optimal": ("73a579316caa5777c2e4d4a286d0e91f8c07c6446fd66c7f94a78ee006fd4183", 3),
+    "reach_mixed": ("3f515b83b73b4c8f27eee00acf926e63977e4a9865302c59a49d666dc6c27aca", 3),
 }
 
 CASES = {
@@ -49,8 +54,8 @@ CASES = {
     "sleeve": ("SoftArmSleeve-v0", {}, 1000, 5),
     "sleeve_wide": ("SoftArmSleeve-v0", dict(p_range=(0.5, 6.0), length_limits=(0.1, 1.95)), 400, 8),
 }
-# Not asserted (reach.py changes with its rewards): print their digests before and after a change
-# of reach.py with `python tests/test_envs_bitwise_fast.py reach reach_setpoint reach_optimal reach_mixed`.
+# Recorded after the other cases (session 3's reach.py), checked by their own test; not part of the
+# physics fingerprint, so that the recorded fingerprint stays that of the catapult and sleeve models.
 REACH_CASES = {
     "reach": ("SoftArmReach-v0", {}, 800, 3),
     "reach_setpoint": ("SoftArmReach-v0", dict(action_mode="setpoint"), 600, 4),
@@ -144,6 +149,11 @@ def test_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
     want_digest, want_ends = DIGESTS[case]
     assert ends == want_ends  # the same number of episode ends first (a coarse, readable check)
     assert digest == want_digest
+
+
+@pytest.mark.parametrize("case", sorted(REACH_CASES))
+def test_reach_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
+    assert rollout_digest(case) == tuple(DIGESTS[case])
 
 
 @pytest.mark.slow
