@@ -493,6 +493,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._dist = float(np.hypot(x - tx, y - ty))
         self._speed = float(np.hypot(vx, vy))
         self._verr = float(np.hypot(x - px, y - py)) / ell
+        self._length_error = abs(ell - self._opt[1]) / self._opt[1]  # |l - l*| / l*
 
     def _potential(self):
         (px, py), (tx, ty) = self._pxy, self._txy
@@ -540,7 +541,7 @@ class SoftArmReachEnv(SoftArmEnv):
             self._w_shape * (self._gamma * phi_new - self._phi),
             self._w_prox * (self._gamma * psi_new - self._psi),
             -self._w_settle * math.exp(-self._dist / self._prox_scale) * speed / self._prox_speed,
-            -self._w_length * abs(self._ell - self._opt[1]) / self._opt[1] if self._optimal_target else 0.0,
+            -self._w_length * self._length_error if self._optimal_target else 0.0,
             -self._w_ctrl * float(a[0] * a[0] + a[1] * a[1]),
             self._bonus if success else 0.0,
         )
@@ -573,7 +574,7 @@ class SoftArmReachEnv(SoftArmEnv):
             "is_success": bool(self._success),
             "optimal_alpha": alpha_opt,
             "optimal_length": ell_opt,
-            "length_error_vs_optimal": abs(self._ell - ell_opt) / ell_opt,
+            "length_error_vs_optimal": self._length_error,
             "elastica_tip": self._pred,
             "elastica_branch": self._branch,
             "verification_tip_sim": self._tip.copy(),
