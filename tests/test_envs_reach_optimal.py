@@ -161,3 +161,30 @@ def test_reach_observes_the_reaching_arm():
     # Workspace targets are drawn from a stable configuration: the shortest arm reaching it is at most as long.
     assert u.length_range[0] <= l_e <= u.optimal_configuration[1] + 1e-9
     env.close()
+
+
+def test_reach_observes_the_error_in_units_of_the_success_condition():
+    kw = dict(target_mode="workspace", success_tolerance=0.02, success_speed=0.1)
+    plain = gym.make("SoftArmReach-v0", **kw)
+    env = gym.make("SoftArmReach-v0", precision_observation=True, reaching_arm_observation=True, **kw)
+    assert env.observation_space.shape == (26,)
+    obs0, _ = plain.reset(seed=5)
+    obs, _ = env.reset(seed=5)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        a = rng.uniform(-1, 1, 2).astype(np.float32)
+        obs0, *_ = plain.step(a)
+        obs, _, _, _, info = env.step(a)
+    # The option only appends entries: the physics and the other observations are unchanged.
+    np.testing.assert_array_equal(obs[:20], obs0)
+    sl_e, sl_v = env.unwrapped._obs_slices["precision_error"], env.unwrapped._obs_slices["precision_speed"]
+    e = info["target"] - info["tip_position"]
+    v = info["tip_velocity"]
+    np.testing.assert_allclose(obs[sl_e], e / (np.linalg.norm(e) + 0.02), rtol=1e-5)
+    np.testing.assert_allclose(obs[sl_v], v / (np.linalg.norm(v) + 0.1), rtol=1e-5, atol=1e-7)
+    # At the success tolerance the error reads 1/2; it saturates at 1 far away.
+    assert 0.0 < np.linalg.norm(obs[sl_e]) < 1.0
+    with pytest.raises(ValueError, match="precision_observation"):
+        gym.make("SoftArmReach-v0", precision_observation="yes")
+    env.close()
+    plain.close()

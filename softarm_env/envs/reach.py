@@ -94,7 +94,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
-    `Box(-inf, inf, (20,), float32)` (22 with `reaching_arm_observation=True`); `env.observation_structure` gives the slices in this order.
+    `Box(-inf, inf, (20,), float32)` (2 more with `reaching_arm_observation=True`, 4 more with `precision_observation=True`); `env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
     |-------|----------------|--------------------------------------------------------------------|------|
@@ -111,6 +111,13 @@ class SoftArmReachEnv(SoftArmEnv):
     | 18    | snap_margin    | (alpha_s(l) - abs(alpha)) / pi, clipped to [-2, 2] (2 if P <= Pcr) | -    |
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
     | 20-21 | elastica_configuration | only with `reaching_arm_observation=True`: (alpha_e / pi, l_e / L), the shortest arm in `length_range` whose quasi-static tip is the target, and its clamp angle (`softarm_env.elastica.reaching_arm`, solved at each reset: 5-30 ms) | - |
+    | +2    | precision_error | only with `precision_observation=True`: e / (\|e\| + `success_tolerance`), e = target - tip | - |
+    | +2    | precision_speed | only with `precision_observation=True`: v / (\|v\| + `success_speed`), v = tip velocity | - |
+
+    The precision entries are the error and the tip velocity in units of the success condition,
+    saturating at 1: 1 cm of error is 0.024 in target_error (/ L) but 0.5 here. An agent trained on
+    the other entries alone stopped 1.5-3 cm from its targets with actions of ~1 % of their range
+    (training/RESULTS.md, session 4).
 
     ## Rewards
     reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_length +
@@ -194,6 +201,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `settle_weight`        | float | `0.1`                                    | -     | weight of the speed penalty near the target |
     | `length_weight`        | float | `0.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
     | `reaching_arm_observation` | bool | `False`                               | -     | observe the elastica's reaching arm of the target (2 more entries) |
+    | `precision_observation` | bool | `False`                                  | -     | observe the error and tip speed in units of the success condition (4 more entries) |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -207,7 +215,7 @@ class SoftArmReachEnv(SoftArmEnv):
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
       step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
       reward terms reward_proximity, reward_settle and reward_length, `action_mode`, and the
-      optional observation elastica_configuration.
+      optional observations elastica_configuration, precision_error and precision_speed.
     """
 
     _reward_keys = (
@@ -242,6 +250,7 @@ class SoftArmReachEnv(SoftArmEnv):
         settle_weight: float = 0.1,
         length_weight: float = 0.0,
         reaching_arm_observation: bool = False,
+        precision_observation: bool = False,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -289,6 +298,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._w_settle = check_number("settle_weight", settle_weight, 0.0)
         self._w_length = check_number("length_weight", length_weight, 0.0)
         self._observe_reaching = check_bool("reaching_arm_observation", reaching_arm_observation)
+        self._observe_precision = check_bool("precision_observation", precision_observation)
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -360,6 +370,7 @@ class SoftArmReachEnv(SoftArmEnv):
                 "snap_margin": 1,
                 "load_ratio": 1,
                 **({"elastica_configuration": 2} if self._observe_reaching else {}),
+                **({"precision_error": 2, "precision_speed": 2} if self._observe_precision else {}),
             },
             frame_skip=frame_skip,
             render_mode=render_mode,
@@ -527,6 +538,10 @@ class SoftArmReachEnv(SoftArmEnv):
         )
         if self._observe_reaching:
             obs = np.append(obs, np.float32((self._reaching[0] / math.pi, self._reaching[1] / L)))
+        if self._observe_precision:
+            e = 1.0 / (self._dist + self._tol)
+            w = 1.0 / (self._speed + self._v_tol)
+            obs = np.append(obs, np.float32(((tx - x) * e, (ty - y) * e, vx * w, vy * w)))
         return obs
 
     def _task_step(self, a):
