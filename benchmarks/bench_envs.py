@@ -29,6 +29,7 @@ if __name__ == "__main__":
         s1 = v["sync_1"]["steps_per_s"]
         print(f"{env_id}: " + ", ".join(f"{k} {d['steps_per_s']:.0f}/s (x{d['steps_per_s'] / s1:.2f})" for k, d in v.items()))
     print(f"async_scaling_2 ({result['async_scaling_2_config']}) = {result['async_scaling_2']:.3f}, "
+          f"batched_subprocess_scaling_2 = {result.get('batched_subprocess_scaling_2', float('nan')):.3f}, "
           f"gym_async_scaling_2 = {result['gym_async_scaling_2']:.3f}, async_spin_scaling_2 = {result['async_spin_scaling_2']:.3f}")
     print(f"load average {meta['load_average_start']:.2f} -> {meta['load_average_end']:.2f}")
     if args.json:

@@ -14,7 +14,7 @@ import traceback
 
 import cloudpickle
 
-__all__ = ["OK", "ERR", "EnvFactories", "recv_polling", "worker_loop", "is_wrapped"]
+__all__ = ["OK", "ERR", "EnvFactories", "handle", "make_envs", "recv_polling", "worker_loop", "is_wrapped"]
 
 OK, ERR = 0, 1
 
@@ -90,11 +90,47 @@ def _has_attr(env, name):
         return False
 
 
-def worker_loop(remote, parent_remote, factories, poll_s):  # noqa: C901 (one branch per command)
+def handle(envs, cmd, data):
+    """The reply to one command of the main process for the block ``envs`` (raises what an env raised)."""
+    if cmd == "step":
+        return _step_all(envs, data)
+    if cmd == "reset":
+        return [env.reset(seed=seed, **({"options": options} if options else {})) for env, (seed, options) in zip(envs, data)]
+    if cmd == "render":
+        return [envs[j].render() for j in data[0]]
+    if cmd == "get_spaces":
+        return (envs[0].observation_space, envs[0].action_space)
+    if cmd == "env_method":
+        local, name, args, kwargs = data
+        return [envs[j].get_wrapper_attr(name)(*args, **kwargs) for j in local]
+    if cmd == "get_attr":
+        return [envs[j].get_wrapper_attr(data[1]) for j in data[0]]
+    if cmd == "has_attr":
+        return [_has_attr(envs[j], data[1]) for j in data[0]]
+    if cmd == "set_attr":
+        local, name, value = data
+        for j in local:
+            setattr(envs[j], name, value)
+        return None
+    if cmd == "is_wrapped":
+        return [is_wrapped(envs[j], data[1]) for j in data[0]]
+    if cmd == "close":
+        for env in envs:
+            env.close()
+        return None
+    raise NotImplementedError(f"unknown command {cmd!r}")
+
+
+def make_envs(fns):
+    """The envs of one block, built by their factories."""
+    return [_make(fn) for fn in fns]
+
+
+def worker_loop(remote, parent_remote, factories, poll_s):
     """Serve the commands of the main process for the envs of ``factories`` until "close" or EOF."""
     parent_remote.close()
     try:
-        envs = [_make(fn) for fn in factories.fns]
+        envs = make_envs(factories.fns)
     except Exception:
         remote.send((ERR, ("make", traceback.format_exc())))
         remote.close()
@@ -106,37 +142,7 @@ def worker_loop(remote, parent_remote, factories, poll_s):  # noqa: C901 (one br
         except (EOFError, OSError, KeyboardInterrupt):
             break
         try:
-            if cmd == "step":
-                reply = _step_all(envs, data)
-            elif cmd == "reset":
-                reply = []
-                for env, (seed, options) in zip(envs, data):
-                    reply.append(env.reset(seed=seed, **({"options": options} if options else {})))
-            elif cmd == "render":
-                reply = [envs[j].render() for j in data[0]]
-            elif cmd == "get_spaces":
-                reply = (envs[0].observation_space, envs[0].action_space)
-            elif cmd == "env_method":
-                local, name, args, kwargs = data
-                reply = [envs[j].get_wrapper_attr(name)(*args, **kwargs) for j in local]
-            elif cmd == "get_attr":
-                reply = [envs[j].get_wrapper_attr(data[1]) for j in data[0]]
-            elif cmd == "has_attr":
-                reply = [_has_attr(envs[j], data[1]) for j in data[0]]
-            elif cmd == "set_attr":
-                local, name, value = data
-                for j in local:
-                    setattr(envs[j], name, value)
-                reply = None
-            elif cmd == "is_wrapped":
-                reply = [is_wrapped(envs[j], data[1]) for j in data[0]]
-            elif cmd == "close":
-                for env in envs:
-                    env.close()
-                remote.send((OK, None))
-                break
-            else:
-                raise NotImplementedError(f"unknown command {cmd!r}")
+            reply = handle(envs, cmd, data)
         except Exception:
             remote.send((ERR, (cmd, traceback.format_exc())))
             continue
@@ -146,4 +152,6 @@ def worker_loop(remote, parent_remote, factories, poll_s):  # noqa: C901 (one br
             break
         except Exception:  # the reply does not pickle (pickling precedes the write: the pipe is intact)
             remote.send((ERR, (cmd, traceback.format_exc())))
+        if cmd == "close":
+            break
     remote.close()

@@ -50,7 +50,9 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 from stable_baselines3.common.vec_env.subproc_vec_env import _stack_obs
 
-from ._vector_worker import ERR, EnvFactories, worker_loop
+import traceback
+
+from ._vector_worker import ERR, EnvFactories, handle, make_envs, worker_loop
 
 __all__ = ["BatchedSubprocVecEnv", "VectorWorkerError", "default_n_workers"]
 
@@ -84,6 +86,12 @@ class BatchedSubprocVecEnv(VecEnv):
         [0, 0.01]. A busy wait saves the wake-up of a blocked process when commands come quickly
         (a bench loop), and burns CPU while the main process computes (a learner): 0 (default)
         always blocks.
+    :param step_in_main: the main process steps the first block itself, while the other
+        ``n_workers - 1`` worker processes step theirs (``n_workers`` still counts the blocks).
+        On a machine with as many cores as blocks, the main process would otherwise sit idle
+        during every vector step and pay a wake-up for each reply; here it works through its
+        own block meanwhile. The price: an env that crashes the process (a segfault) takes the
+        main process with it, and its block shares the main process's interpreter.
     """
 
     def __init__(
@@ -92,6 +100,7 @@ class BatchedSubprocVecEnv(VecEnv):
         n_workers: int | None = None,
         start_method: str | None = None,
         poll_s: float = 0.0,
+        step_in_main: bool = False,
     ):
         n_envs = len(env_fns)
         if n_envs < 1:
@@ -103,6 +112,8 @@ class BatchedSubprocVecEnv(VecEnv):
         poll_s = float(poll_s)
         if not 0.0 <= poll_s <= 0.01:
             raise ValueError(f"poll_s must be in [0, 0.01] s, got {poll_s!r}")
+        if not isinstance(step_in_main, (bool, np.bool_)):
+            raise ValueError(f"step_in_main must be True or False, got {step_in_main!r}")
         if start_method is None:
             start_method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         ctx = mp.get_context(start_method)
@@ -117,18 +128,29 @@ class BatchedSubprocVecEnv(VecEnv):
         self.n_workers = len(self._slices)
         self.waiting = False
         self.closed = False
-        self.remotes, self.processes = [], []
+        self.remotes, self.processes = [], []  # None for the block of the main process
+        self._local_envs, self._pending = [], None
         try:
-            for s in self._slices:
+            for w, s in enumerate(self._slices):
+                if w == 0 and step_in_main:
+                    self.remotes.append(None)
+                    self.processes.append(None)
+                    continue
                 remote, work_remote = ctx.Pipe()
                 proc = ctx.Process(target=worker_loop, args=(work_remote, remote, EnvFactories(env_fns[s]), poll_s), daemon=True)
                 proc.start()
                 work_remote.close()
                 self.remotes.append(remote)
                 self.processes.append(proc)
+            if step_in_main:  # built while the workers build theirs
+                try:
+                    self._local_envs = make_envs(env_fns[self._slices[0]])
+                except Exception as err:
+                    raise self._local_error("make", err) from err
             for w in range(self.n_workers):
-                self._receive(w, "make")
-            self.remotes[0].send(("get_spaces", None))
+                if self.remotes[w] is not None:
+                    self._receive(w, "make")
+            self._send(0, ("get_spaces", None), "get_spaces")
             observation_space, action_space = self._receive(0, "get_spaces")
         except BaseException:
             self._terminate()
@@ -136,8 +158,26 @@ class BatchedSubprocVecEnv(VecEnv):
         super().__init__(n_envs, observation_space, action_space)
 
     # --- plumbing ---------------------------------------------------------------------------------
+    def _local_error(self, cmd, err):
+        out = VectorWorkerError(
+            f"worker 0 (envs {self._describe(0)}, the main process) raised in {cmd!r}:\n"
+            + "".join(traceback.format_exception(err))
+        )
+        out.remote_type = type(err).__name__
+        return out
+
     def _receive(self, w, cmd):
-        """The payload of worker w's reply, or VectorWorkerError if it raised or died."""
+        """The payload of worker w's reply, or VectorWorkerError if it raised or died.
+
+        The main process's own block runs its pending command here: after the commands to the
+        worker processes are sent, and before their replies are read.
+        """
+        if self.remotes[w] is None:
+            msg, self._pending = self._pending, None
+            try:
+                return handle(self._local_envs, *msg)
+            except Exception as err:
+                raise self._local_error(cmd, err) from err
         try:
             status, payload = self.remotes[w].recv()
         except (EOFError, ConnectionResetError, BrokenPipeError):
@@ -171,6 +211,9 @@ class BatchedSubprocVecEnv(VecEnv):
         return out
 
     def _send(self, w, msg, cmd):
+        if self.remotes[w] is None:
+            self._pending = msg
+            return
         try:
             self.remotes[w].send(msg)
         except (BrokenPipeError, ConnectionResetError, EOFError, OSError):
@@ -254,17 +297,20 @@ class BatchedSubprocVecEnv(VecEnv):
             self.waiting = False
         for w in range(len(self.remotes)):
             try:
-                self.remotes[w].send(("close", None))
-                self.remotes[w].recv()
-            except (EOFError, OSError):
+                self._send(w, ("close", None), "close")
+                self._receive(w, "close")
+            except (VectorWorkerError, OSError):
                 pass
         self._terminate()
 
     def _terminate(self):
         # Closing our ends first ends any worker still waiting for a command (EOF), then join.
         for remote in self.remotes:
-            remote.close()
+            if remote is not None:
+                remote.close()
         for proc in self.processes:
+            if proc is None:
+                continue
             proc.join(timeout=5.0)
             if proc.is_alive():
                 proc.terminate()

@@ -79,10 +79,12 @@ def test_vector_scaling_says_where_time_goes(quick):
     _, data = quick
     assert data["vector"]
     for env_id, configs in data["vector"].items():
-        batched = {"batched_1x2", "batched_2x2"} if _sb3() else set()
+        batched = {"batched_1x2", "batched_2x2", "batched_main_2x2"} if _sb3() else set()
         assert set(configs) == {"sync_1", "sync_2", "async_1", "async_2", "async_spin_2"} | batched, env_id
         for key in batched:
             assert configs[key]["n_envs"] == int(key[-3]) * 2, key
+    if _sb3():
+        assert _finite(data["batched_subprocess_scaling_2"]) and data["batched_subprocess_scaling_2"] > 0
         for key, d in configs.items():
             assert _finite(d["steps_per_s"]) and d["steps_per_s"] > 0, (env_id, key)
             assert _finite(d["worker_step_ms"]) and d["worker_step_ms"] > 0, (env_id, key)
@@ -91,7 +93,7 @@ def test_vector_scaling_says_where_time_goes(quick):
     assert _finite(data["async_spin_scaling_2"]) and data["async_spin_scaling_2"] > 0
     assert _finite(data["gym_async_scaling_2"]) and data["gym_async_scaling_2"] > 0
     # the binding figure is the project's vector env with 2 workers where SB3 is there, else Gymnasium's
-    assert data["async_scaling_2_config"] == ("batched_2x2" if _sb3() else "async_2")
+    assert data["async_scaling_2_config"] == ("batched_main_2x2" if _sb3() else "async_2")
     want = [c[data["async_scaling_2_config"]]["steps_per_s"] / c["sync_1"]["steps_per_s"] for c in data["vector"].values()]
     assert data["async_scaling_2"] == pytest.approx(math.exp(sum(map(math.log, want)) / len(want)), rel=1e-12)
     assert set(data["physics_parallelism_2"]) == set(data["vector"])

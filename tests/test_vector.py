@@ -59,12 +59,15 @@ def reference():
     return acts, out
 
 
-@pytest.mark.parametrize("n_workers", [3])  # uneven blocks: 2 + 2 + 1 envs (the other tests use 2 workers)
-def test_matches_sequential_stepping_bit_for_bit(reference, n_workers):
+# uneven blocks: 2 + 2 + 1 envs (the other tests use 2 workers); with step_in_main the first block
+# is stepped by this process and only 2 worker processes are started
+@pytest.mark.parametrize("step_in_main", [False, True])
+def test_matches_sequential_stepping_bit_for_bit(reference, step_in_main):
     acts, want = reference
-    venv = _venv(BatchedSubprocVecEnv, 5, n_workers=n_workers)
+    venv = _venv(BatchedSubprocVecEnv, 5, n_workers=3, step_in_main=step_in_main)
     try:
-        assert isinstance(venv, VecEnv) and venv.num_envs == 5 and venv.n_workers == n_workers
+        assert isinstance(venv, VecEnv) and venv.num_envs == 5 and venv.n_workers == 3
+        assert sum(p is not None for p in venv.processes) == (2 if step_in_main else 3)
         assert _bits(venv.reset()) == _bits(want[0])
         ends = 0
         for a, (w_obs, w_rew, w_done, w_info) in zip(acts, want[1:]):
@@ -142,6 +145,27 @@ def test_worker_errors_raise_clearly_instead_of_hanging():
     assert not any(p.is_alive() for p in venv.processes)
 
 
+def test_errors_in_the_main_process_block_leave_the_workers_in_step():
+    venv = _venv(BatchedSubprocVecEnv, 4, n_workers=2, step_in_main=True)
+    try:
+        venv.reset()
+        a = np.zeros((4, 2), np.float32)
+        a[1, 0] = np.nan  # env 1: the main process's block
+        with pytest.raises(VectorWorkerError, match=r"worker 0 \(envs 0\.\.1, the main process\) raised in 'step'(.|\n)*action must be finite") as err:
+            venv.step(a)
+        assert err.value.remote_type == "ValueError"
+        venv.reset()  # the worker's reply was read: its pipe stayed in step
+        obs, _, _, _ = venv.step(np.zeros((4, 2), np.float32))
+        assert obs.shape == (4, 16) and np.all(np.isfinite(obs))
+        assert venv.get_attr("release_hold_steps", indices=[3, 0]) == [2, 2]
+        assert venv.env_method("get_wrapper_attr", "load_ratio", indices=[1, 2]) == [3.0, 3.0]
+        with pytest.raises(AttributeError):
+            venv.get_attr("no_such_attribute", indices=[0])
+    finally:
+        venv.close()
+    assert venv.closed and not any(p.is_alive() for p in venv.processes if p is not None)
+
+
 def test_failing_env_factory_raises_at_construction():
     def bad():
         raise RuntimeError("no such model")
@@ -159,6 +183,10 @@ def test_bad_arguments():
         BatchedSubprocVecEnv([])
     with pytest.raises(ValueError, match="poll_s"):
         BatchedSubprocVecEnv([lambda: None], poll_s=-1.0)
+    with pytest.raises(ValueError, match="step_in_main"):
+        BatchedSubprocVecEnv([lambda: None], step_in_main="yes")
+    with pytest.raises(VectorWorkerError, match=r"the main process\) raised in 'make'(.|\n)*gymnasium.Env"):
+        BatchedSubprocVecEnv([lambda: None], n_workers=1, step_in_main=True)
     assert 1 <= default_n_workers(8) <= 8 and default_n_workers(1) == 1
 
 

@@ -40,8 +40,9 @@ def build_parser():
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: YAML, else 1)")
     p.add_argument("--vec-env", choices=("batched", "subproc", "dummy"), default="batched",
-                   help="vectorisation for n-envs > 1: softarm_env.vector.BatchedSubprocVecEnv (one worker per core, "
-                        "several envs each), SB3's SubprocVecEnv (one process per env) or DummyVecEnv")
+                   help="vectorisation for n-envs > 1: softarm_env.vector.BatchedSubprocVecEnv (one block of envs per core, "
+                        "the first stepped by the main process, the others by worker processes), SB3's SubprocVecEnv "
+                        "(one process per env) or DummyVecEnv")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE")
@@ -148,6 +149,7 @@ def train(args) -> Path:
         monitor_dir=str(run / "monitor"),
         monitor_kwargs={"info_keywords": info_keys},
         vec_env_cls=vec_cls,
+        vec_env_kwargs={"step_in_main": True} if vec_cls is BatchedSubprocVecEnv else None,
     )
     # The evaluation env is separate and seeded apart from the training envs (seed + 10000).
     eval_env = make_vec_env(functools.partial(make_registered_env, env_id), n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs, vec_env_cls=DummyVecEnv)

@@ -21,10 +21,13 @@ For each registered id (``softarm_env.envs.ENV_IDS``):
   processes of ``ENVS_PER_WORKER`` = 8 envs each ("batched_1x8", "batched_2x8"; also
   "batched_2x4", and "batched_2x8_poll": workers polling 0.5 ms before blocking), throughput in
   env steps/s summed over the sub-envs.
-  **``async_scaling_2``** (binding) = env steps/s of the project's async vector env with 2 worker
-  processes ("batched_2x8": 2 workers, 8 envs each, one message per worker and vector step) over
+  **``async_scaling_2``** (binding) = env steps/s of the project's async vector env on 2 cores,
+  as ``training/train.py`` runs it ("batched_main_2x8": 2 blocks of 8 envs, one stepped by a
+  worker process, the other by the main process meanwhile, one message per vector step) over
   env steps/s of one plain env stepped in the main process ("sync_1": ``gym.make_vec`` with one
   env), geometric mean over the ids; ``async_scaling_2_config`` names the configuration.
+  ``batched_subprocess_scaling_2`` is the same with both blocks in worker processes and the main
+  process waiting ("batched_2x8": session 3's async_scaling_2).
   Without stable-baselines3 it falls back to Gymnasium's AsyncVectorEnv figure (said in a note).
   ``gym_async_scaling_2`` = Gymnasium's AsyncVectorEnv with 2 workers of one env each ("async_2")
   over "sync_1" (the figure the sessions before reported as async_scaling_2), and
@@ -52,6 +55,10 @@ import numpy as np
 
 from .timing import load_average
 
+# "batched": BatchedSubprocVecEnv with every block in a worker process; "batched_main": the main
+# process steps the first block itself (step_in_main=True)
+BATCHED_MODES = ("batched", "batched_main")
+
 __all__ = [
     "ENVS_PER_WORKER",
     "machine_parallelism",
@@ -69,6 +76,8 @@ __all__ = [
 
 #: Envs per worker process of the project's vector env in the binding ``async_scaling_2``.
 ENVS_PER_WORKER = 8
+#: Vector steps before the timing: fresh worker processes build their lazy tables and warm up.
+WARM_UP_STEPS = 20
 
 
 def _spin(seconds):
@@ -352,8 +361,8 @@ def _clocked_env(env_id):
 
 
 def _config_key(cfg):
-    if cfg[0] == "batched":
-        return f"batched_{cfg[1]}x{cfg[2]}" + ("_poll" if len(cfg) > 3 and cfg[3] > 0 else "")
+    if cfg[0] in BATCHED_MODES:
+        return f"{cfg[0]}_{cfg[1]}x{cfg[2]}" + ("_poll" if len(cfg) > 3 and cfg[3] > 0 else "")
     return f"{cfg[0]}_{cfg[1]}"
 
 
@@ -365,9 +374,12 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
     (Gymnasium's worker polling its pipe for 0.5 ms before blocking); or ("batched", n_workers,
     envs_per_worker[, poll_s]): the project's :class:`softarm_env.vector.BatchedSubprocVecEnv`
     (needs stable-baselines3) with ``n_workers`` processes stepping ``envs_per_worker`` envs per
-    message (workers polling their pipe ``poll_s`` seconds before blocking: key suffix "_poll"), timed over ``n_steps / envs_per_worker`` vector steps (each sub-env then steps
-    about ``n_steps / rounds`` times per round, as in the other configurations). Keys:
-    "{mode}_{num_envs}" and "batched_{n_workers}x{envs_per_worker}".
+    message (workers polling their pipe ``poll_s`` seconds before blocking: key suffix "_poll");
+    mode "batched_main" is the same with ``step_in_main=True`` (the main process steps the first
+    block, ``n_workers - 1`` worker processes the others). Every configuration is timed over
+    ``n_steps / rounds`` vector steps per round, so each sub-env steps as often as in the others
+    (session 3 timed the batched ones over 8x fewer). Keys: "{mode}_{num_envs}" and
+    "{mode}_{n_workers}x{envs_per_worker}".
 
     All the vector envs are built first (process start-up excluded), then timed in ``rounds``
     interleaved blocks of ``n_steps / rounds`` steps each, so that a change of machine load hits
@@ -387,13 +399,15 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
         for cfg in configs:
             key = _config_key(cfg)
             mode = cfg[0]
-            if mode == "batched":
+            if mode in BATCHED_MODES:
                 from ..vector import BatchedSubprocVecEnv
 
                 w, k = cfg[1], cfg[2]
                 poll = cfg[3] if len(cfg) > 3 else 0.0
-                venv = BatchedSubprocVecEnv([functools.partial(_clocked_env, env_id)] * (w * k), n_workers=w, poll_s=poll)
-                n, serial[key], per_round = w * k, k, max(1, n_steps // rounds // k)
+                venv = BatchedSubprocVecEnv(
+                    [functools.partial(_clocked_env, env_id)] * (w * k), n_workers=w, poll_s=poll, step_in_main=mode == "batched_main"
+                )
+                n, serial[key], per_round = w * k, k, max(1, n_steps // rounds)
                 space = venv.action_space
                 calls[key] = venv.env_method
             else:
@@ -412,12 +426,12 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
             n_total[key] = n
             rng = np.random.default_rng(seed)
             acts[key] = random_actions(env_id, space, rng, per_round * rounds * n).reshape((rounds, per_round, n) + space.shape)
-            if mode == "batched":
+            if mode in BATCHED_MODES:
                 venv.seed(seed)
                 venv.reset()
             else:
                 venv.reset(seed=seed)
-            for a in acts[key][0, :5]:  # warm-up: first steps, lazy tables in the workers
+            for a in acts[key][0, :WARM_UP_STEPS]:  # warm-up: first steps, lazy tables in the fresh worker processes
                 venv.step(a)
             venvs[key] = venv
         load0 = load_average()
@@ -475,7 +489,9 @@ def measure_envs(quick=False, progress=print):
     physics_par = {}
     notes = []
     k = 2 if quick else ENVS_PER_WORKER
-    batched = (("batched", 1, k), ("batched", 2, k)) + ((("batched", 2, 4), ("batched", 2, k, 5e-4)) if not quick else ())
+    batched = (("batched", 1, k), ("batched", 2, k), ("batched_main", 2, k))
+    if not quick:
+        batched += (("batched", 2, 4), ("batched", 2, k, 5e-4))
     try:
         import stable_baselines3  # noqa: F401  (BatchedSubprocVecEnv is an SB3 VecEnv)
     except ImportError:
@@ -498,7 +514,7 @@ def measure_envs(quick=False, progress=print):
         return float(math.exp(np.mean(np.log(list(ratios.values()))))), ratios
 
     gym_async, gym_async_per_env = scaling("async_2")
-    headline = f"batched_2x{k}" if batched else "async_2"
+    headline = f"batched_main_2x{k}" if batched else "async_2"
     async_2, async_2_per_env = scaling(headline)
     parallelism = machine_parallelism(0.5 if quick else 2.0)
     if progress:
@@ -523,6 +539,8 @@ def measure_envs(quick=False, progress=print):
     )
     if batched:
         out[f"batched_scaling_1x{k}"] = scaling(f"batched_1x{k}")[0]  # batching alone, in 1 worker
+        # both blocks in worker processes, the main process waiting (session 3's async_scaling_2)
+        out["batched_subprocess_scaling_2"] = scaling(f"batched_2x{k}")[0]
     if notes:
         out["env_notes"] = notes
     return out

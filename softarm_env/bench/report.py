@@ -76,6 +76,8 @@ def format_table(result):
     if "async_scaling_2" in result:
         cfg = result.get("async_scaling_2_config", "async_2")
         lines.append(f"  async scaling, 2 workers over 1 plain env ({cfg}): {result['async_scaling_2']:.2f}x")
+    if "batched_subprocess_scaling_2" in result:
+        lines.append(f"  the same with both blocks in worker processes (the main process waiting): {result['batched_subprocess_scaling_2']:.2f}x")
     if "gym_async_scaling_2" in result:
         lines.append(f"  Gymnasium AsyncVectorEnv, 2 workers of 1 env each, over 1 plain env: {result['gym_async_scaling_2']:.2f}x")
     for key in [k for k in result if k.startswith("batched_scaling_")]:
