@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 
 venv: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml scripts/bootstrap.sh
+$(VENV)/.installed: pyproject.toml scripts/bootstrap.sh scripts/constraints.txt
 	bash scripts/bootstrap.sh $(VENV)
 	touch $@
 

@@ -15,4 +15,5 @@ fi
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q --upgrade pip
 # torch==2.13.0 (train extra) is the CPU wheel this project's machines carry; see pyproject.
-"$venv/bin/pip" install -q -e ".[dev,train,bench]"
+# The constraints pin the versions the shipped agents and recorded digests were made with.
+"$venv/bin/pip" install -q -c scripts/constraints.txt -e ".[dev,train,bench]"

@@ -166,26 +166,10 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     if r <= 1.0:
         x, y = primary_tip_or_none(r, a)
         return x, y, 0
-    solved = None  # (alpha - 2 pi prefer, its tip): solved once, also for _select_branch
-    if prefer is not None and tip_xy_over_l is not None:
-        # The first candidate of _select_branch, without building the candidate list (the common
-        # case inside step: the rod stays on its branch); the same operations, so the same answer.
-        ak = a - TWO_PI * prefer
-        if abs(ak) < TWO_PI:
-            tip = primary_tip_or_none(r, ak)
-            if tip is not None:
-                x, y = tip
-                dx = x - float(tip_xy_over_l[0])
-                dy = y - float(tip_xy_over_l[1])
-                if dx**2 + dy**2 < accept * accept:
-                    return x, y, prefer
-            solved = (ak, tip)
 
     def primary(ak):
         if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
             return None
-        if solved is not None and ak == solved[0]:
-            return solved[1]
         return primary_tip_or_none(r, ak)
 
     use_grid = tip_xy_over_l is not None and BranchTipGrid.MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO
@@ -202,15 +186,26 @@ def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept, approx=None, a
     minus ``approx_error`` exceeds the best exact distance so far cannot be the nearest and is not
     solved. Returns (x, y, k), or None if no candidate branch exists.
     """
-    k0 = math.floor(alpha / TWO_PI + 0.5)
-    cands = (k0, k0 - 1, k0 + 1) if alpha - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
-    if prefer is None and tip_xy_over_l is None:
-        prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
-    if prefer is not None:
-        cands = (prefer,) + tuple(k for k in cands if k != prefer)
     best = None
     if tip_xy_over_l is not None:
         tx, ty = float(tip_xy_over_l[0]), float(tip_xy_over_l[1])
+        if prefer is not None:
+            # The preferred branch first, before the candidate list is built: the common case
+            # inside step, where the rod stays on its branch.
+            tip = primary(alpha - TWO_PI * prefer)
+            if tip is not None:
+                x, y = tip
+                d = (x - tx) ** 2 + (y - ty) ** 2
+                if d < accept * accept:
+                    return x, y, prefer
+                best = (d, x, y, prefer)
+    elif prefer is None:
+        prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
+    k0 = math.floor(alpha / TWO_PI + 0.5)
+    cands = (k0, k0 - 1, k0 + 1) if alpha - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
+    if prefer is not None:
+        others = tuple(k for k in cands if k != prefer)
+        cands = others if tip_xy_over_l is not None else (prefer,) + others  # with a tip: tried above
     for k in cands:
         ak = alpha - TWO_PI * k
         if approx is not None and best is not None:
@@ -227,8 +222,6 @@ def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept, approx=None, a
         if tip_xy_over_l is None:
             return x, y, k
         d = (x - tx) ** 2 + (y - ty) ** 2
-        if k == prefer and d < accept * accept:
-            return x, y, k
         if best is None or d < best[0]:
             best = (d, x, y, k)
     return None if best is None else best[1:]
@@ -361,15 +354,6 @@ class BranchTable:
             x, y = self._primary(a)
             return x, y, 0
         a_s = self.alpha_s
-        if prefer is not None and tip_xy_over_l is not None:
-            # _select_branch's first candidate, inline (see branch_prediction): the same answer.
-            ak = a - TWO_PI * prefer
-            if not abs(ak) > a_s:
-                x, y = self._primary(ak)
-                dx = x - float(tip_xy_over_l[0])
-                dy = y - float(tip_xy_over_l[1])
-                if dx**2 + dy**2 < accept * accept:
-                    return x, y, prefer
         found = _select_branch(
             a, lambda ak: None if abs(ak) > a_s else self._primary(ak), tip_xy_over_l, prefer, accept
         )
