@@ -1,5 +1,5 @@
 """Training callbacks: a tqdm progress bar (SB3's own needs ``rich``, which the project does not
-install) and a wall-clock budget."""
+install), a wall-clock budget and a success-tolerance curriculum."""
 
 from __future__ import annotations
 
@@ -67,4 +67,43 @@ class SaveVecNormalizeOnBest(BaseCallback):
         vec = self.model.get_vec_normalize_env()
         if vec is not None:
             vec.save(self.path)
+        return True
+
+
+class SuccessToleranceCurriculum(BaseCallback):
+    """Shrink the training envs' success distance geometrically from ``start`` to ``end`` [m] over ``steps`` env steps.
+
+    For Reach (``set_success_tolerance``): a wide success band early lets a noisy training policy
+    meet the success condition and see its bonus; the band then closes to the task's. The
+    evaluation env is not touched: the EvalCallback and evaluate.py score the task itself.
+    The tolerance is updated every ``every`` env steps and logged as ``curriculum/success_tolerance``.
+    """
+
+    def __init__(self, start: float, end: float, steps: int, every: int = 1000):
+        super().__init__()
+        start, end, steps, every = float(start), float(end), int(steps), int(every)
+        if not (start > 0 and end > 0):
+            raise ValueError(f"success_tolerance_curriculum start and end must be > 0 [m], got {start!r}, {end!r}")
+        if steps < 1 or every < 1:
+            raise ValueError(f"success_tolerance_curriculum steps and every must be >= 1, got {steps!r}, {every!r}")
+        self.start, self.end, self.steps, self.every = start, end, steps, every
+        self._last = None
+
+    def tolerance(self, timesteps: int) -> float:
+        """start (end / start)^(t / steps), held at ``end`` after ``steps``."""
+        return self.start * (self.end / self.start) ** min(timesteps / self.steps, 1.0)
+
+    def _set(self):
+        tol = self.tolerance(self.num_timesteps)
+        if tol != self._last:
+            self.training_env.env_method("set_success_tolerance", tol)
+            self._last = tol
+        self.logger.record("curriculum/success_tolerance", tol)
+
+    def _on_training_start(self) -> None:
+        self._set()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps % self.every < self.training_env.num_envs:
+            self._set()
         return True

@@ -28,7 +28,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 from training.common import ALGOS, load_hyperparams, make_registered_env, parse_key_values, register, save_yaml  # noqa: E402
 
 # Keys of the YAML entries that are not constructor arguments of the algorithm.
-_RUN_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "train_env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes")
+_RUN_KEYS = (
+    "n_timesteps", "n_envs", "normalize", "env_kwargs", "train_env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes",
+    "success_tolerance_curriculum",
+)
 # Episode-end info keys worth logging in the Monitor CSVs (the metrics of evaluate.py).
 _INFO_KEYS = ("is_success", "landing_distance", "final_error", "length_error_vs_optimal")
 
@@ -116,7 +119,7 @@ def train(args) -> Path:
 
     from softarm_env.vector import BatchedSubprocVecEnv
 
-    from training.callbacks import SaveVecNormalizeOnBest, TqdmCallback, WallClockLimit
+    from training.callbacks import SaveVecNormalizeOnBest, SuccessToleranceCurriculum, TqdmCallback, WallClockLimit
 
     register()
     env_id, algo = args.env, args.algo
@@ -203,6 +206,9 @@ def train(args) -> Path:
             verbose=0,
         )
     ]
+    curriculum = hp.get("success_tolerance_curriculum")
+    if curriculum is not None:  # {start, end, steps}: the training envs only (see SuccessToleranceCurriculum)
+        callbacks.append(SuccessToleranceCurriculum(**curriculum))
     limit = WallClockLimit(args.max_minutes) if args.max_minutes else None
     if limit is not None:
         callbacks.append(limit)

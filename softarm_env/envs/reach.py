@@ -276,6 +276,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._margin = check_number("optimal_margin", optimal_margin, 0.0, 0.5)
         self._tol = check_number("success_tolerance", success_tolerance, 0.0, low_open=True)
         self._v_tol = check_number("success_speed", success_speed, 0.0, low_open=True)
+        self._precision_scales = (self._tol, self._v_tol)  # fixed: a curriculum changes only the success condition
         if not isinstance(terminate_on_success, (bool, np.bool_)):
             raise ValueError(f"terminate_on_success must be True or False, got {terminate_on_success!r}")
         self._terminate_on_success = bool(terminate_on_success)
@@ -384,6 +385,19 @@ class SoftArmReachEnv(SoftArmEnv):
     def load_ratio_at(self, length):
         """P/Pcr = 4 P l^2 / (pi^2 B) at outer length ``length`` [m]."""
         return 4.0 * self._load * length * length / (math.pi**2 * self._bending)
+
+    @property
+    def success_tolerance(self):
+        """Distance for success [m] (``success_tolerance``, or what :meth:`set_success_tolerance` set)."""
+        return self._tol
+
+    def set_success_tolerance(self, tolerance):
+        """Change the success distance [m, > 0] from the next step on (a training curriculum).
+
+        The precision observation keeps the scale it was built with (the ``success_tolerance`` the
+        env was made with), so an agent's inputs mean the same throughout a curriculum.
+        """
+        self._tol = check_number("tolerance", tolerance, 0.0, low_open=True)
 
     @property
     def target(self):
@@ -539,8 +553,8 @@ class SoftArmReachEnv(SoftArmEnv):
         if self._observe_reaching:
             obs = np.append(obs, np.float32((self._reaching[0] / math.pi, self._reaching[1] / L)))
         if self._observe_precision:
-            e = 1.0 / (self._dist + self._tol)
-            w = 1.0 / (self._speed + self._v_tol)
+            e = 1.0 / (self._dist + self._precision_scales[0])
+            w = 1.0 / (self._speed + self._precision_scales[1])
             obs = np.append(obs, np.float32(((tx - x) * e, (ty - y) * e, vx * w, vy * w)))
         return obs
 
