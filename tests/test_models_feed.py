@@ -146,20 +146,22 @@ def random_feed_run(apply, n_control=400, seed=0):
         a0, a1 = rng.uniform(-1.0, 1.0, 2) if i % 50 < 40 else (1.0, 1.0)
         ell = arm.outer_length()
         arm.set_clamp_target(2.0 * a0)
-        arm.set_feed_target(min(max(0.2 * a1, (0.2 - ell) / dt), (L_MAX - ell) / dt))
+        arm.set_feed_target(min(max(min(max(0.2 * a1, (0.2 - ell) / dt), (L_MAX - ell) / dt), -0.2), 0.2))
         arm.step(10)
         if arm.is_unstable():
             return i
     return None
 
 
-def test_feed_mode_does_not_apply_the_configurational_force():
-    """The documented feed-mode behaviour and its reason: applied explicitly, the force makes this
-    run diverge (at control step 45 here); computed and only subtracted in feed_force(), the
-    run stays finite for its 8 s. The free sleeve applies it."""
-    assert random_feed_run(apply=False) is None
-    assert random_feed_run(apply=True) is not None
+def test_feed_mode_configurational_force_applied_or_not_stays_finite():
+    """Feed mode computes the force and, by default, only subtracts it in feed_force(); applied, it
+    made this run diverge (at control step 45) until the servo joints got their armature
+    (builder._servo_armature: the saturated feed servo chattered between its force limits). Both
+    now stay finite for the 8 s. The free sleeve applies it."""
     prm = BASE.replace(length=L_MID, tip_mass=0.1)
+    assert not ArmModel(prm, n_elements=N_EL, slide="feed").apply_configurational_force
+    assert random_feed_run(apply=False) is None
+    assert random_feed_run(apply=True) is None
     assert ArmModel(prm, n_elements=N_EL, slide="free").apply_configurational_force
 
 

@@ -485,7 +485,12 @@ class SoftArmReachEnv(SoftArmEnv):
             w = a[0] * self._w_speed
             v = a[1] * self._v_feed
         self.arm.set_clamp_target(w)
+        # Cut to stay in length_range over the next control step, then to the speed limit: back
+        # from outside the range the motor returns at most at max_feed_speed (an uncapped return
+        # speed (l_max - l) / dt fed a saturated bang-bang oscillation of the slide at up to
+        # 4 m/s, in 16 % of the shipped agent's held-out episodes before this cap).
         v = min(max(v, (l_min - ell) / dt), (l_max - ell) / dt)
+        v = min(max(v, -self._v_feed), self._v_feed)
         self.arm.set_feed_target(v)
         # Tip damper c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at 0.05 l_max.
         ell_d = max(ell, 0.05 * l_max)

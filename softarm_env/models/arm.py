@@ -69,8 +69,8 @@ l (to the resolution of the rod) at every slide position. The configurational fo
 of the exit is computed in both sleeve modes. In slide="free" it acts on the slide. In
 slide="feed" the motor imposes l, so the force only changes the motor's effort: it is not
 applied, and ``feed_force()`` reports the servo force minus M_e^2/(2B) (exact in statics);
-applied explicitly it drove the feed servo into saturation and the model diverged at the Reach
-loads (see ``_update_channel``). Set ``apply_configurational_force`` to change this, and
+applied explicitly it once drove the feed servo into saturation and the model diverged at the
+Reach loads (see ``_update_channel``). Set ``apply_configurational_force`` to change this, and
 ``configurational_force_on = False`` to drop the force altogether.
 """
 
@@ -347,8 +347,11 @@ class ArmModel:
         which is exact in statics (hold_in_sleeve) and whenever the servo holds its target.
         Applied explicitly at the Reach loads (P = 13 N, p up to 18), it drove the feed servo
         into its force limit and the model diverged within 0.5 s of random feed and clamp
-        commands, with or without the tip inertia term, where the same run without it stays
-        finite (tests/test_models_feed.py).
+        commands; the cause was the servo's chatter between its force limits on the light slide,
+        which the servo armature of the builder (``_servo_armature``) removed: applied, the same
+        run now stays finite (tests/test_models_feed.py). Applying it in feed mode would cost the
+        exit-moment evaluation at every physics step (against one per control step for the
+        readings) and change the Reach dynamics; it stays off by default.
         """
         self._update_channel_springs()
         self._update_exit_force()

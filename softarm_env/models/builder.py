@@ -283,6 +283,7 @@ def build_spec(
     if not force_lim > 0:
         raise ValueError(f"feed_force_limit must be > 0 [N], got {feed_force_limit!r}")
     _set_servo(spec.actuator("clamp_motor"), clamp_control, kp_c, kv_c, torque_lim)
+    spec.joint("clamp_hinge").armature = _servo_armature(clamp_control, kp_c, kv_c, timestep)
     # Clamp hub inertia comparable with the arm's: a hub much lighter than the rod it drives makes
     # the effective metric M + h^2 K of the flex attachment ill-conditioned.
     clamp = spec.body("clamp")
@@ -290,6 +291,7 @@ def build_spec(
     clamp.inertia = [inertia, inertia, inertia]
     if slide == "feed":
         _set_servo(spec.actuator("feed_motor"), feed_control, kp_f, kv_f, force_lim)
+        slide_j.armature = _servo_armature(feed_control, kp_f, kv_f, timestep)
     elif slide == "free":
         feed = spec.actuator("feed_motor")
         feed.gainprm[:3] = [0.0, 0.0, 0.0]
@@ -319,6 +321,19 @@ def build_spec(
         servo=dict(clamp=(kp_c, kv_c, torque_lim), feed=(kp_f, kv_f, force_lim)),
     )
     return spec, layout
+
+
+def _servo_armature(mode, kp, kv, timestep):
+    r"""Reflected motor inertia [kg m^2 or kg] on a servo's joint: kv h (+ kp h^2 for a position servo).
+
+    MuJoCo's discrete integrator treats a servo's velocity gain implicitly only while the servo's
+    force lies inside its forcerange. A saturated force is explicit, and on a joint whose inertia
+    I is below kv h / 2 the next step overshoots to the opposite limit and keeps flipping between
+    the limits (without this armature the clamp and feed servos did so on 30-40 % of the physics
+    steps of random-command Reach and Catapult rollouts, tests/test_models_servos.py). With
+    I >= kv h + kp h^2 the saturated step cannot overshoot the unsaturated band.
+    """
+    return float(kv * timestep + (kp * timestep**2 if mode == "position" else 0.0))
 
 
 def _set_servo(act, mode, kp, kv, limit):
