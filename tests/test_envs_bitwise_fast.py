@@ -4,8 +4,9 @@ Long seeded rollouts through ``gym.make`` (time limits, resets, throws and landi
 and ejection) are reduced to a SHA-256 of everything an agent or a logger sees: the observation
 bytes, the reward's bits, terminated/truncated, and every info key with its value's type and
 exact bits (arrays: dtype, shape, bytes; floats: ``float.hex``), reset infos included. The
-digests below were recorded with the tree before the speed-ups of session 3 (HEAD b443663), so
-any change of a value, a type or a key fails here.
+digests below were recorded with the tree before the speed-ups of session 3 (HEAD b443663) and
+re-recorded once, in session 4, for a deliberate physics change (the servo armature), so any
+other change of a value, a type or a key fails here.
 
 MuJoCo's arithmetic is only reproducible on the same floating-point platform, so the digests are
 checked only where a raw-physics fingerprint (bare ``mj_step`` calls of the same models) matches
@@ -24,21 +25,24 @@ import pytest
 
 import softarm_env  # noqa: F401  (registers the ids)
 
-# Recorded with HEAD b443663 (the tree before session 3's changes), x86_64, mujoco 4.0.1, numpy 2.4.
-PHYSICS_FINGERPRINT = "43d9aea9ed3c84df17ba34790b82e0e1827c4c2dc98308b94f698853c5b0b1d7"
+# Recorded with HEAD b443663 (the tree before session 3's changes), x86_64, mujoco 4.0.1, numpy 2.4;
+# re-recorded in session 4 after one deliberate physics change, the servo armature of
+# builder._servo_armature (the saturated servos chattered between their force limits) and the
+# Reach feed's capped return speed: every other change since is checked against these.
+PHYSICS_FINGERPRINT = "7a8999f7d3df8463c7be439393ef2b3b346f522ec1a191b45a72cddf230135b3"
 DIGESTS = {  # case: (digest, episode ends)
-    "catapult": ("1a03830d5301b64008c5090de1f06425847cfdd43d872450b2f88c76a08ee87f", 53),
-    "catapult_aids": ("79a68258224bd0ab8398cd1310f4e98a086785f1f46246c2c2b416eec193f11c", 23),
-    "catapult_ratios": ("81c7a3e92d9779e41f6d868acfafb45087cee0dd64bc786e6c9a1b67f69b4e19", 17),
-    "sleeve": ("c138f0d49b207146c7f883b4f4d6daa8ef631e7374ef2d7add18beedba74253f", 22),
-    "sleeve_wide": ("ba41da55696f487aa087a2a0d2efbb0d1327594f52921bb35ef8ff4027956a5c", 11),  # one divergence
-    "catapult_long": ("4fe52bae0cd24dc5c751e3014ab992ffa1125c0a330581415ec6ac127230bf60", 320),
-    "sleeve_long": ("13dcbfc0db401b6ace0ed6afbbbf6a1fcf58b07f8e3837d5a9bcf399198c7820", 138),
-    # Reach: recorded with session 3's reach.py (its reward terms and action modes settled then)
-    "reach": ("1bc24330729b2aac9473c1c7ca8539f33709981fd2b5d76a4f7204ce1c056f4a", 4),
-    "reach_setpoint": ("3ce8c2b849819a53a95a0eac20f89c9e94080c51e25c23cc95009c86d74d9ef8", 3),
-    "reach_optimal": ("73a579316caa5777c2e4d4a286d0e91f8c07c6446fd66c7f94a78ee006fd4183", 3),
-    "reach_mixed": ("3f515b83b73b4c8f27eee00acf926e63977e4a9865302c59a49d666dc6c27aca", 3),
+    "catapult": ("8e80cbcf3eaff08ee9fa5925cef2418f56bf00696cf8b14b5da3c2d0a2d2f7f2", 53),
+    "catapult_aids": ("454ae54eb4c8c77c60fdf7aa848bae08e9fa8ce74c8795e76eb70f12732d112b", 23),
+    "catapult_ratios": ("e39f89ed7fe9e346719a0f477417f7b67110e88249997e7d8cd976fd23c214c0", 17),
+    "sleeve": ("0ebaf942cad4c522c91ad101ec1356dee6eae8626cebc512bbd06a50092dd09d", 20),
+    "sleeve_wide": ("4c77f406ee7d33a774c51632fffc1ec79558388b15cb870be4caca9fc6a28bb3", 11),  # one divergence
+    "catapult_long": ("a31875d242f50efc0e79e02c00c3847263b222bf51d628863bdc5c765d215682", 320),
+    "sleeve_long": ("dfee4a4383a5925e04e02b95df3fad32400d05a6a82c7483050687e4324df703", 134),
+    # Reach: first recorded with session 3's reach.py (its reward terms and action modes settled then)
+    "reach": ("576a06e8adfe20b4e8cb8f466d56b493d5465458a71836b4bf39b6e6486a80d3", 4),
+    "reach_setpoint": ("abc0a7baec78df52450767d525ec2ab60449e97f29786764de5997724924bc9b", 3),
+    "reach_optimal": ("925e1cf1679c9c07ac6a3beaef04a83ab1e1d99fd79ca19a5be2352bfae0be8c", 3),
+    "reach_mixed": ("57b052506da0f7e33f37ce94d964dcc3b723f1e6cc1551eca687dcff08f2e793", 3),
 }
 
 CASES = {
