@@ -9,8 +9,10 @@ re-recorded once, in session 4, for a deliberate physics change (the servo armat
 other change of a value, a type or a key fails here.
 
 MuJoCo's arithmetic is only reproducible on the same floating-point platform, so the digests are
-checked only where a raw-physics fingerprint (bare ``mj_step`` calls of the same models) matches
-the one recorded beside them; elsewhere the test is skipped, saying so.
+checked only where a platform fingerprint (a small MJCF model of this file's own, stepped by bare
+``mj_step`` calls) matches the one recorded beside them; elsewhere the test is skipped, saying
+so (MuJoCo 4.1.0 gives another fingerprint than the pinned 4.0.1). The fingerprint model does not
+depend on the project's code, so a change of the project's physics fails here rather than skips.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ import softarm_env  # noqa: F401  (registers the ids)
 # re-recorded in session 4 after one deliberate physics change, the servo armature of
 # builder._servo_armature (the saturated servos chattered between their force limits) and the
 # Reach feed's capped return speed: every other change since is checked against these.
-PHYSICS_FINGERPRINT = "7a8999f7d3df8463c7be439393ef2b3b346f522ec1a191b45a72cddf230135b3"
+PHYSICS_FINGERPRINT = "0e87ba641c89cce114f697c3a444f2299f3ac93346e5fb56fe136aa17b37d4b5"
 DIGESTS = {  # case: (digest, episode ends)
     "catapult": ("8e80cbcf3eaff08ee9fa5925cef2418f56bf00696cf8b14b5da3c2d0a2d2f7f2", 53),
     "catapult_aids": ("454ae54eb4c8c77c60fdf7aa848bae08e9fa8ce74c8795e76eb70f12732d112b", 23),
@@ -58,8 +60,7 @@ CASES = {
     "sleeve": ("SoftArmSleeve-v0", {}, 1000, 5),
     "sleeve_wide": ("SoftArmSleeve-v0", dict(p_range=(0.5, 6.0), length_limits=(0.1, 1.95)), 400, 8),
 }
-# Recorded after the other cases (session 3's reach.py), checked by their own test; not part of the
-# physics fingerprint, so that the recorded fingerprint stays that of the catapult and sleeve models.
+# Recorded after the other cases (session 3's reach.py), checked by their own test.
 REACH_CASES = {
     "reach": ("SoftArmReach-v0", {}, 800, 3),
     "reach_setpoint": ("SoftArmReach-v0", dict(action_mode="setpoint"), 600, 4),
@@ -126,17 +127,59 @@ def rollout_digest(case):
     return h.hexdigest(), ends
 
 
+# A model of this file's own, independent of the project's builder: its fingerprint identifies the
+# platform's arithmetic (MuJoCo build, CPU, libm), not the project's physics, so a change of the
+# project's models fails the digests instead of skipping them. A hinge chain driven by a
+# force-limited velocity servo, a slide, a welded free body and a flex cable with elasticity: the
+# solver paths the arm uses (Newton, discrete integrator, equality, flex).
+_PLATFORM_MJCF = """
+<mujoco>
+  <option timestep="0.002" integrator="discrete" solver="Newton" iterations="100" gravity="0 -9.81 0"/>
+  <worldbody>
+    <body name="hub">
+      <joint name="hinge" type="hinge" axis="0 0 1" armature="0.01"/>
+      <geom type="capsule" fromto="0 0 0 0.1 0 0" size="0.005" mass="0.05" contype="0" conaffinity="0"/>
+      <body name="carriage" pos="0.1 0 0">
+        <joint name="slide" type="slide" axis="1 0 0" range="-0.05 0.05" limited="true"/>
+        <geom type="box" size="0.01 0.01 0.01" mass="0.02" contype="0" conaffinity="0"/>
+        <body name="link" pos="0.02 0 0">
+          <joint name="bend" type="hinge" axis="0 0 1" stiffness="0.5" damping="0.001"/>
+          <geom type="capsule" fromto="0 0 0 0.1 0 0" size="0.004" mass="0.03" contype="0" conaffinity="0"/>
+        </body>
+      </body>
+    </body>
+    <body name="mass" pos="0.22 0 0">
+      <freejoint/>
+      <geom type="sphere" size="0.01" mass="0.2" contype="0" conaffinity="0"/>
+    </body>
+    <flexcomp name="cable" type="grid" count="6 1 1" spacing="0.03 0.03 0.03" pos="0 -0.2 0" dim="1" radius="0.003" mass="0.02">
+      <elasticity young="1e7" poisson="0" thickness="0.003"/>
+      <edge equality="true"/>
+      <pin id="0"/>
+      <contact contype="0" conaffinity="0"/>
+    </flexcomp>
+  </worldbody>
+  <equality>
+    <weld body1="link" body2="mass" relpose="0.1 0 0 1 0 0 0"/>
+  </equality>
+  <actuator>
+    <general joint="hinge" gainprm="5" biasprm="0 0 -5" biastype="affine" forcelimited="true" forcerange="-0.3 0.3"/>
+    <general joint="slide" gainprm="50" biasprm="0 0 -50" biastype="affine" forcelimited="true" forcerange="-2 2"/>
+  </actuator>
+</mujoco>
+"""
+
+
 def physics_fingerprint():
-    """SHA-256 of qpos after bare mj_step calls of each case's model: the platform's arithmetic."""
+    """SHA-256 of the state after 400 steps of ``_PLATFORM_MJCF`` under fixed commands: the platform's arithmetic."""
+    m = mujoco.MjModel.from_xml_string(_PLATFORM_MJCF)
+    d = mujoco.MjData(m)
     h = hashlib.sha256()
-    for case in CASES:
-        env_id, kwargs, _, seed = CASES[case]
-        env = gym.make(env_id, **kwargs).unwrapped
-        env.reset(seed=seed)
-        env.data.ctrl[:] = 0.3
-        mujoco.mj_step(env.model, env.data, nstep=200)
-        h.update(env.data.qpos.tobytes())
-        env.close()
+    for k in range(4):
+        d.ctrl[:] = (2.0 * (-1) ** k, 0.3 * (-1) ** k)
+        mujoco.mj_step(m, d, nstep=100)
+        h.update(d.qpos.tobytes())
+        h.update(d.qvel.tobytes())
     return h.hexdigest()
 
 
@@ -144,7 +187,7 @@ def physics_fingerprint():
 def same_platform():
     got = physics_fingerprint()
     if got != PHYSICS_FINGERPRINT:
-        pytest.skip(f"raw physics differs from the recording platform's ({got[:12]} vs {PHYSICS_FINGERPRINT[:12]}): digests not comparable")
+        pytest.skip(f"the platform's arithmetic differs from the recording platform's ({got[:12]} vs {PHYSICS_FINGERPRINT[:12]}): digests not comparable")
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
