@@ -41,10 +41,10 @@ __all__ = [
 CATAPULT_SCRIPTED_SCORE = 3.0
 
 #: Documented score of ElasticaReachPolicy on SoftArmReach-v0 (defaults, workspace targets):
-#: success rate over seeds 0..7 is at least this (measured 7 of 8; over the 100 held-out seeds of
-#: training/evaluate.py 84 % on workspace and 76 % on optimal-mode targets). The misses are
-#: snap-backs: it turns and feeds at once, and the turn can pass alpha_s of the current length.
-REACH_SCRIPTED_SUCCESS = 0.5
+#: success rate over seeds 0..7 is at least this (measured 8 of 8; over the 100 held-out seeds of
+#: training/evaluate.py 100 % on workspace and 91 % on optimal-mode targets, since the servo
+#: armature of session 4: before it, the chattering feed servo cost it 84 % and 76 %).
+REACH_SCRIPTED_SUCCESS = 0.875
 
 
 class ElasticaCatapultPolicy:
