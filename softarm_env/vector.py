@@ -24,10 +24,15 @@ envs a worker holds, the closer the throughput gets to n_workers env steps at a 
 worker in ``softarm bench``'s ``async_scaling_2``). For off-policy learners (SAC) more envs also
 mean more transitions per gradient step: adjust ``train_freq``/``gradient_steps``.
 
+With ``step_in_main=True`` the main process steps the first block itself while the worker
+processes step theirs (``n_workers`` still counts the blocks): on a machine with as many cores as
+blocks it would otherwise wait idle through every vector step (``softarm bench``'s
+``async_scaling_2`` and ``training/train.py`` use it).
+
 With ``make_vec_env``::
 
     from softarm_env.vector import BatchedSubprocVecEnv
-    venv = make_vec_env(env_id, n_envs=8, vec_env_cls=BatchedSubprocVecEnv, vec_env_kwargs={"n_workers": 2})
+    venv = make_vec_env(env_id, n_envs=16, vec_env_cls=BatchedSubprocVecEnv, vec_env_kwargs={"n_workers": 2, "step_in_main": True})
 
 An exception in a worker is raised in the main process as :class:`VectorWorkerError` naming the
 worker, its envs, the command, and the worker's traceback; the worker stays usable (call
