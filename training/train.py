@@ -110,6 +110,7 @@ def train(args) -> Path:
 
     torch.set_num_threads(max(1, args.torch_threads))
     import gymnasium as gym
+    import mujoco
     import stable_baselines3
     from stable_baselines3 import PPO, SAC, TD3
     from stable_baselines3.common.callbacks import EvalCallback
@@ -180,6 +181,7 @@ def train(args) -> Path:
             "stable_baselines3": str(stable_baselines3.__version__),
             "torch": str(torch.__version__),
             "gymnasium": str(gym.__version__),
+            "mujoco": str(mujoco.__version__),
         },
     }
     save_yaml(config, run / "config.yml")

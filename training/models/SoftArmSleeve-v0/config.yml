@@ -5,6 +5,7 @@ timesteps: 100000
 n_envs: 1
 vec_env: DummyVecEnv
 env_kwargs: {}
+train_env_kwargs: {}
 hyperparams:
   n_timesteps: 100000
   policy: MlpPolicy
@@ -33,19 +34,20 @@ normalize:
 eval_freq: 10000
 eval_episodes: 10
 command: training/train.py --env SoftArmSleeve-v0 --algo sac --seed 0 --max-minutes
-  16 --log-folder training/logs
-started: '2026-12-13T23:56:48'
+  30 --log-folder training/logs --torch-threads 1 --no-progress --ship training/models/SoftArmSleeve-v0
+  --ship-best --final-eval 100
+started: '2026-12-16T19:10:07'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
-wall_time_s: 898.4
+wall_time_s: 715.7
 trained_timesteps: 100000
-max_minutes: 16.0
+max_minutes: 30.0
 stopped_by_wall_clock: false
-finished: '2026-12-14T00:11:53'
+finished: '2026-12-16T19:22:04'
 shipped_checkpoint:
   file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
-  timesteps: 40000
-  eval_return: 184.7796415
+  timesteps: 90000
+  eval_return: 183.70470830000002
