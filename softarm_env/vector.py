@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import traceback
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -54,8 +55,6 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 from stable_baselines3.common.vec_env.subproc_vec_env import _stack_obs
-
-import traceback
 
 from ._vector_worker import ERR, EnvFactories, handle, make_envs, worker_loop
 
