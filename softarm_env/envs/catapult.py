@@ -172,7 +172,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     * v0: initial version (flex rod, 12 elements, 2 ms physics step, 20 ms control step). Revised
       before the first release: the release needs a sustained command (observation 15 added),
       300-step episodes, non-negative shaping potentials frozen in flight and off by default,
-      and the training aids `start_wind_up` and `fast_flight`.
+      and the training aids `start_wind_up` and `fast_flight`; the clamp servo's armature (its
+      saturated force chattered between the limits, `models.builder._servo_armature`).
     """
 
     _reward_keys = (

@@ -82,7 +82,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | Num | Action      | Min | Max | Actuator    | Scaling (unit) |
     |-----|-------------|-----|-----|-------------|----------------|
     | 0   | clamp speed | -1  | 1   | clamp_motor | velocity servo target a0 `max_clamp_speed` (rad/s) |
-    | 1   | feed speed  | -1  | 1   | feed_motor  | velocity servo target a1 `max_feed_speed` (m/s), cut to keep l in `length_range` |
+    | 1   | feed speed  | -1  | 1   | feed_motor  | velocity servo target a1 `max_feed_speed` (m/s), cut to keep l in `length_range` (and back into it at most at `max_feed_speed`) |
 
     `action_mode="setpoint"`: where the motors should go; a proportional servo of this env turns
     the setpoint into the speed command, saturated at the same limits (so the physics, the speed
@@ -114,8 +114,9 @@ class SoftArmReachEnv(SoftArmEnv):
     | +2    | precision_error | only with `precision_observation=True`: e / (\|e\| + `success_tolerance`), e = target - tip | - |
     | +2    | precision_speed | only with `precision_observation=True`: v / (\|v\| + `success_speed`), v = tip velocity | - |
 
-    The precision entries are the error and the tip velocity in units of the success condition,
-    saturating at 1: 1 cm of error is 0.024 in target_error (/ L) but 0.5 here. An agent trained on
+    The precision entries are the error and the tip velocity in units of the success condition
+    the env was made with (`set_success_tolerance` does not rescale them), saturating at 1: 1 cm of
+    error is 0.024 in target_error (/ L) but 0.5 here. An agent trained on
     the other entries alone stopped 1.5-3 cm from its targets with actions of ~1 % of their range
     (training/RESULTS.md, session 4).
 
@@ -215,7 +216,10 @@ class SoftArmReachEnv(SoftArmEnv):
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
       step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
       reward terms reward_proximity, reward_settle and reward_length, `action_mode`, and the
-      optional observations elastica_configuration, precision_error and precision_speed.
+      optional observations elastica_configuration, precision_error and precision_speed; the
+      servo armature of the clamp and the feed (their saturated forces chattered between the
+      limits, `models.builder._servo_armature`) and the feed command capped at `max_feed_speed`
+      also when it returns the arm into `length_range`.
     """
 
     _reward_keys = (

@@ -190,7 +190,8 @@ class SoftArmSleeveEnv(SoftArmEnv):
 
     ## Version History
     * v0: initial version (flex rod, 8 elements over l0, rod length 2 l0, 2 ms physics step,
-      20 ms control step).
+      20 ms control step). Revised before the first release: the clamp servo's armature (its
+      saturated force chattered between the limits, `models.builder._servo_armature`).
     """
 
     _reward_keys = ("reward_hold", "reward_length", "reward_ctrl", "reward_termination")
