@@ -70,7 +70,10 @@ SoftArmReach-v0:
   # Session 3 tried, on top of these settings, the env's length_weight, action_mode=setpoint,
   # reaching_arm_observation and training episodes that go on after a success (runs 7-11 of
   # training/RESULTS.md): each did worse than without, so none is used here.
-  env_kwargs: {target_mode: mixed}
+  # precision_observation (session 4, run 14): the error and tip speed in units of the success
+  # condition; without them the agents stopped 1.5-3 cm short with near-zero actions. With them
+  # (and the servo fix) the shipped run succeeds on 100 of 100 held-out targets.
+  env_kwargs: {target_mode: mixed, precision_observation: true}
   # 3-step returns carry the success bonus (+10, terminal) back faster than 1-step TD; a first
   # 1-step run reached a mean evaluation distance of only ~0.25 L after 40k steps (25 min).
   n_steps: 3

@@ -6,9 +6,11 @@ n_envs: 1
 vec_env: DummyVecEnv
 env_kwargs:
   target_mode: mixed
+  precision_observation: true
   shaping_gamma: 0.99
 train_env_kwargs:
   target_mode: mixed
+  precision_observation: true
   shaping_gamma: 0.99
 hyperparams:
   n_timesteps: 1000000
@@ -41,21 +43,22 @@ normalize:
   gamma: 0.99
 eval_freq: 10000
 eval_episodes: 10
-command: training/train.py --env SoftArmReach-v0 --algo sac --seed 0 --max-minutes
-  50 --log-folder /work/runs/logs_R3G --ship /work/runs/ship_R3G/SoftArmReach-v0 --ship-best
-  --final-eval 100 --no-progress
-started: '2026-12-14T05:05:25'
+command: training/train.py --env SoftArmReach-v0 --algo sac --seed 0 --env-kwargs
+  precision_observation=True --log-folder training/logs --torch-threads 1 --max-minutes
+  50 --no-progress --ship training/models/SoftArmReach-v0 --ship-best --final-eval
+  100
+started: '2026-12-16T19:03:27'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
 wall_time_s: 3000.0
-trained_timesteps: 268573
+trained_timesteps: 222201
 max_minutes: 50.0
 stopped_by_wall_clock: true
-finished: '2026-12-14T05:55:26'
+finished: '2026-12-16T19:53:28'
 shipped_checkpoint:
   file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
-  timesteps: 210000
-  eval_return: -21.7402877
+  timesteps: 160000
+  eval_return: -6.2192088000000005
