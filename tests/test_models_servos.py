@@ -69,3 +69,26 @@ def test_saturated_servos_do_not_flip_between_their_limits(env_id):
 def test_servo_armature():
     assert _servo_armature("velocity", 1e4, 200.0, 0.002) == pytest.approx(0.4)
     assert _servo_armature("position", 1e4, 200.0, 0.002) == pytest.approx(0.4 + 0.04)
+
+
+def test_reach_feed_keeps_the_arm_in_its_length_range():
+    """Random full-range feed commands: the outer length stays in length_range to 1 mm (before the
+    servo armature and the capped return speed, the chattering feed pulled the arm out beyond
+    l_max in 16 of 100 held-out episodes of the shipped agent, up to the end of the rod)."""
+    env = gym.make("SoftArmReach-v0")
+    l_min, l_max = env.unwrapped.length_range
+    rng = np.random.default_rng(1)
+    lengths = []
+    for ep in range(3):
+        env.reset(seed=ep)
+        for t in range(200):
+            a = rng.uniform(-1.0, 1.0, 2).astype(np.float32)
+            a[1] = 1.0 if (t // 60) % 2 == 0 else -1.0  # drive the feed into both ends of the range
+            _, _, terminated, truncated, info = env.step(a)
+            assert not info["unstable"]
+            lengths.append(info["outer_length"])
+            if terminated or truncated:
+                break
+    env.close()
+    assert min(lengths) < l_min + 0.01 and max(lengths) > l_max - 0.01  # both ends reached
+    assert l_min - 1e-3 < min(lengths) and max(lengths) < l_max + 1e-3
