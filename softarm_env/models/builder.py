@@ -329,9 +329,10 @@ def _servo_armature(mode, kp, kv, timestep):
     MuJoCo's discrete integrator treats a servo's velocity gain implicitly only while the servo's
     force lies inside its forcerange. A saturated force is explicit, and on a joint whose inertia
     I is below kv h / 2 the next step overshoots to the opposite limit and keeps flipping between
-    the limits (without this armature the clamp and feed servos did so on 30-40 % of the physics
-    steps of random-command Reach and Catapult rollouts, tests/test_models_servos.py). With
-    I >= kv h + kp h^2 the saturated step cannot overshoot the unsaturated band.
+    the limits (without this armature the clamp servo did so on 27-29 % of the physics steps of
+    random-command Reach and Catapult rollouts, the Reach feed on 74 %; tests/test_models_servos.py).
+    With I >= kv h + kp h^2 the saturated step cannot overshoot the unsaturated band. Statics do
+    not depend on it.
     """
     return float(kv * timestep + (kp * timestep**2 if mode == "position" else 0.0))
 
