@@ -280,7 +280,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._margin = check_number("optimal_margin", optimal_margin, 0.0, 0.5)
         self._tol = check_number("success_tolerance", success_tolerance, 0.0, low_open=True)
         self._v_tol = check_number("success_speed", success_speed, 0.0, low_open=True)
-        self._precision_scales = (self._tol, self._v_tol)  # fixed: a curriculum changes only the success condition
+        self._precision_tol = self._tol  # fixed: a curriculum (set_success_tolerance) changes only the success condition
         if not isinstance(terminate_on_success, (bool, np.bool_)):
             raise ValueError(f"terminate_on_success must be True or False, got {terminate_on_success!r}")
         self._terminate_on_success = bool(terminate_on_success)
@@ -483,8 +483,7 @@ class SoftArmReachEnv(SoftArmEnv):
         if self._setpoint:
             w = self._k_clamp * (a[0] * SETPOINT_ANGLE - self.arm.clamp_angle())
             w = min(max(w, -self._w_speed), self._w_speed)
-            v = self._k_feed * (l_min + 0.5 * (a[1] + 1.0) * (l_max - l_min) - ell)
-            v = min(max(v, -self._v_feed), self._v_feed)
+            v = self._k_feed * (l_min + 0.5 * (a[1] + 1.0) * (l_max - l_min) - ell)  # saturated below
         else:
             w = a[0] * self._w_speed
             v = a[1] * self._v_feed
@@ -562,8 +561,8 @@ class SoftArmReachEnv(SoftArmEnv):
         if self._observe_reaching:
             obs = np.append(obs, np.float32((self._reaching[0] / math.pi, self._reaching[1] / L)))
         if self._observe_precision:
-            e = 1.0 / (self._dist + self._precision_scales[0])
-            w = 1.0 / (self._speed + self._precision_scales[1])
+            e = 1.0 / (self._dist + self._precision_tol)
+            w = 1.0 / (self._speed + self._v_tol)
             obs = np.append(obs, np.float32(((tx - x) * e, (ty - y) * e, vx * w, vy * w)))
         return obs
 
