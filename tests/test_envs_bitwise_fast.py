@@ -10,7 +10,8 @@ other change of a value, a type or a key fails here.
 
 MuJoCo's arithmetic is only reproducible on the same floating-point platform, so the digests are
 checked only where a platform fingerprint (a small MJCF model of this file's own, stepped by bare
-``mj_step`` calls) matches the one recorded beside them; elsewhere the test is skipped, saying
+``mj_step`` calls, the numpy, BLAS, scipy.special and libm functions the envs call, and the CPU
+features numpy detects) matches the one recorded beside them; elsewhere the test is skipped, saying
 so (MuJoCo 4.1.0 gives another fingerprint than the pinned 4.0.1). The fingerprint model does not
 depend on the project's code, so a change of the project's physics fails here rather than skips.
 """
@@ -18,12 +19,15 @@ depend on the project's code, so a change of the project's physics fails here ra
 from __future__ import annotations
 
 import hashlib
+import math
 import struct
 
 import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
+from numpy._core._multiarray_umath import __cpu_features__
+from scipy import special
 
 import softarm_env  # noqa: F401  (registers the ids)
 
@@ -31,20 +35,24 @@ import softarm_env  # noqa: F401  (registers the ids)
 # re-recorded in session 4 after one deliberate physics change, the servo armature of
 # builder._servo_armature (the saturated servos chattered between their force limits) and the
 # Reach feed's capped return speed: every other change since is checked against these.
-PHYSICS_FINGERPRINT = "0e87ba641c89cce114f697c3a444f2299f3ac93346e5fb56fe136aa17b37d4b5"
+# Session 5 found a machine (AMD EPYC, AVX2, no AVX-512) on which session 4's tree (600455a)
+# gave other digests than its recording machine although the MuJoCo part of the fingerprint
+# matched; the fingerprint now also covers the library arithmetic and the CPU features, and the
+# digests below are those of session 4's tree (87c503c) recomputed on that machine.
+PHYSICS_FINGERPRINT = "0ab66a4e4e0ca21771d7b328b81c6b302159f1312fe5b1117a9149d0544ea961"
 DIGESTS = {  # case: (digest, episode ends)
     "catapult": ("8e80cbcf3eaff08ee9fa5925cef2418f56bf00696cf8b14b5da3c2d0a2d2f7f2", 53),
-    "catapult_aids": ("454ae54eb4c8c77c60fdf7aa848bae08e9fa8ce74c8795e76eb70f12732d112b", 23),
-    "catapult_ratios": ("e39f89ed7fe9e346719a0f477417f7b67110e88249997e7d8cd976fd23c214c0", 17),
-    "sleeve": ("0ebaf942cad4c522c91ad101ec1356dee6eae8626cebc512bbd06a50092dd09d", 20),
-    "sleeve_wide": ("4c77f406ee7d33a774c51632fffc1ec79558388b15cb870be4caca9fc6a28bb3", 11),  # one divergence
-    "catapult_long": ("a31875d242f50efc0e79e02c00c3847263b222bf51d628863bdc5c765d215682", 320),
-    "sleeve_long": ("dfee4a4383a5925e04e02b95df3fad32400d05a6a82c7483050687e4324df703", 134),
+    "catapult_aids": ("e658cb9cf53a330348009ebd221def532c0cc18d2d0bf3fc2cc5bbb40f76a995", 23),
+    "catapult_ratios": ("2669f7efdff127c3e7fb8469a787709a8f6b8bdeeb1edecdd4658cc4d3bb9627", 17),
+    "sleeve": ("c3672d78c1978d9833dddd0b507ff0286b2bff2ef1d7ba5a599d7a624077fa21", 20),
+    "sleeve_wide": ("5e8c33e9e9bb0dc053d853fcbe16b44a2adb0b277b43220cd9b08c6e909c393c", 11),  # one divergence
+    "catapult_long": ("907d70f83bb40a06654b0be5ac0d42a6b5bed983a1e4e38e8c9f214f91f71eee", 320),
+    "sleeve_long": ("6fba0ceaad1e28002f60504f55f79c82a5f9f41a7080fbf8875352b6aa829065", 134),
     # Reach: first recorded with session 3's reach.py (its reward terms and action modes settled then)
-    "reach": ("576a06e8adfe20b4e8cb8f466d56b493d5465458a71836b4bf39b6e6486a80d3", 4),
-    "reach_setpoint": ("abc0a7baec78df52450767d525ec2ab60449e97f29786764de5997724924bc9b", 3),
-    "reach_optimal": ("925e1cf1679c9c07ac6a3beaef04a83ab1e1d99fd79ca19a5be2352bfae0be8c", 3),
-    "reach_mixed": ("57b052506da0f7e33f37ce94d964dcc3b723f1e6cc1551eca687dcff08f2e793", 3),
+    "reach": ("fb6771a469947124d954153e06ef4a45c3292ded275b176812f8dc16dbaa727b", 4),
+    "reach_setpoint": ("09d2972e15b75dd9767c5d1072f365daf15e1485bd94394fcf7254417586b781", 3),
+    "reach_optimal": ("10f1c833ef437b3ce6d8314e554fe700d9ec5fed1f19da08c572f4b19c5255f9", 3),
+    "reach_mixed": ("9efd5485fc3cc3a0125c3ed0d9c07756fffefd85d2de4f1e06b034d22a5e4720", 3),
 }
 
 CASES = {
@@ -170,8 +178,36 @@ _PLATFORM_MJCF = """
 """
 
 
+def _feed_library_arithmetic(h):
+    """Hash the numpy, BLAS/LAPACK, scipy.special and libm functions the envs and the elastica call,
+    on fixed inputs.
+
+    MuJoCo is not the only platform-dependent arithmetic: numpy picks its transcendental kernels and
+    OpenBLAS its matrix kernels by the CPU at run time (SIMD bodies and tails: hence odd sizes), and
+    scipy and libm have their own builds. Two machines whose MuJoCo fingerprints matched gave
+    different Reach digests, so the CPU features numpy detected are hashed too.
+    """
+    h.update(",".join(sorted(k for k, on in __cpu_features__.items() if on)).encode())
+    x = np.random.default_rng(0).uniform(-3.0, 3.0, 1031)
+    m = np.abs(x) / 3.0 * 0.999  # elliptic parameters in [0, 1)
+    u = x / 3.0
+    a = x[:37 * 27].reshape(37, 27)
+    square = a[:27] + 30.0 * np.eye(27)
+    for y in (
+        np.sin(x), np.cos(x), np.tan(x), np.exp(x), np.log(np.abs(x)), np.sqrt(np.abs(x)), np.hypot(x, x[::-1]),
+        np.arctan2(x, x[::-1]), np.arcsin(u), np.cosh(x), np.cbrt(x), np.power(np.abs(x), 1.5),
+        x @ x[::-1], a @ x[:27], a.T @ a, np.linalg.solve(square, x[:27]),
+        special.ellipk(m), special.ellipkm1(1.0 - m), special.ellipe(m),
+        special.ellipkinc(x, m), special.ellipeinc(x, m), *special.ellipj(x, m),
+        np.array([f(v) for f in (math.sin, math.cos, math.exp, math.log1p) for v in np.abs(x[:64])]),
+        np.array([math.atan2(a, b) + math.hypot(a, b) + math.sqrt(abs(a)) + math.asin(a / 3.0) for a, b in zip(x[:64], x[64:128])]),
+    ):
+        h.update(np.ascontiguousarray(y).tobytes())
+
+
 def physics_fingerprint():
-    """SHA-256 of the state after 400 steps of ``_PLATFORM_MJCF`` under fixed commands: the platform's arithmetic."""
+    """SHA-256 of the state after 400 steps of ``_PLATFORM_MJCF`` under fixed commands, and of the
+    library functions of ``_feed_library_arithmetic``: the platform's arithmetic."""
     m = mujoco.MjModel.from_xml_string(_PLATFORM_MJCF)
     d = mujoco.MjData(m)
     h = hashlib.sha256()
@@ -180,6 +216,7 @@ def physics_fingerprint():
         mujoco.mj_step(m, d, nstep=100)
         h.update(d.qpos.tobytes())
         h.update(d.qvel.tobytes())
+    _feed_library_arithmetic(h)
     return h.hexdigest()
 
 
