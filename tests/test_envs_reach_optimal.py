@@ -188,3 +188,89 @@ def test_reach_observes_the_error_in_units_of_the_success_condition():
         gym.make("SoftArmReach-v0", precision_observation="yes")
     env.close()
     plain.close()
+
+
+def test_reach_observes_the_optimal_length_of_optimal_targets_only():
+    kw = dict(target_mode="mixed", optimal_length_tolerance=0.04)
+    plain = gym.make("SoftArmReach-v0", **kw)
+    env = gym.make("SoftArmReach-v0", optimal_length_observation=True, **kw)
+    assert env.observation_space.shape == (23,)
+    u = env.unwrapped
+    sl = u._obs_slices["optimal_length"]
+    L = u.length_range[1]
+    seen = set()
+    for seed in range(8):
+        obs0, _ = plain.reset(seed=seed)
+        obs, info = env.reset(seed=seed)
+        for a in ((0.5, 0.8), (-0.2, -1.0)):
+            obs0, *_ = plain.step(np.array(a, np.float32))
+            obs, _, _, _, info = env.step(np.array(a, np.float32))
+        np.testing.assert_array_equal(obs[:20], obs0)  # the option only appends entries
+        optimal = u._optimal_target
+        seen.add(optimal)
+        if optimal:
+            l_opt = info["optimal_length"]
+            d = (l_opt - info["outer_length"]) / l_opt
+            np.testing.assert_allclose(obs[sl], [1.0, l_opt / L, d / (abs(d) + 0.04)], rtol=1e-6)
+            assert abs(d) == pytest.approx(info["length_error_vs_optimal"], rel=1e-9)
+        else:
+            np.testing.assert_array_equal(obs[sl], np.zeros(3, np.float32))
+    assert seen == {True, False}
+    env.close()
+    plain.close()
+
+
+def test_optimal_length_tolerance_is_part_of_optimal_mode_success():
+    """Replaying the scripted servo's actions: the step at which it succeeds without the option is a
+    success with a tolerance above its length error and not one with a tolerance below it."""
+    seed = 1_000_003
+    plain = gym.make("SoftArmReach-v0", target_mode="optimal")
+    servo = ElasticaReachPolicy(plain)
+    obs, _ = plain.reset(seed=seed)
+    actions, done, info = [], False, {}
+    while not done:
+        actions.append(servo(obs))
+        obs, _, terminated, truncated, info = plain.step(actions[-1])
+        done = terminated or truncated
+    assert terminated and info["is_success"], "the servo succeeds on this target (the premise of the test)"
+    err = info["length_error_vs_optimal"]
+    assert 0.0 < err < 0.05
+    for tol, succeeds in ((2.0 * err, True), (0.5 * err, False)):
+        env = gym.make("SoftArmReach-v0", target_mode="optimal", optimal_length_tolerance=tol)
+        env.reset(seed=seed)
+        for a in actions:
+            _, reward, terminated, _, step_info = env.step(a)
+        assert step_info["length_error_vs_optimal"] == err
+        assert step_info["is_success"] is succeeds and terminated is succeeds
+        assert (step_info["reward_success"] > 0.0) is succeeds
+        env.close()
+    # Workspace targets never ask for a length.
+    ws = gym.make("SoftArmReach-v0", target_mode="workspace", optimal_length_tolerance=1e-9)
+    ws_plain = gym.make("SoftArmReach-v0", target_mode="workspace")
+    ws.reset(seed=2)
+    servo_ws = ElasticaReachPolicy(ws_plain)
+    obs, _ = ws_plain.reset(seed=2)
+    for _ in range(200):
+        a = servo_ws(obs)
+        obs, _, t0, tr0, i0 = ws_plain.step(a)
+        _, _, t1, _, i1 = ws.step(a)
+        assert i0["is_success"] == i1["is_success"] and t0 == t1
+        if t0 or tr0:
+            break
+    assert i1["is_success"], "the servo succeeds on this workspace target (the premise of the test)"
+    for e in (plain, ws, ws_plain):
+        e.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(optimal_length_tolerance=0.0), "optimal_length_tolerance"),
+        (dict(optimal_length_tolerance=1.5), "optimal_length_tolerance"),
+        (dict(optimal_length_tolerance="5%"), "optimal_length_tolerance"),
+        (dict(optimal_length_observation="yes"), "optimal_length_observation"),
+    ],
+)
+def test_optimal_length_options_reject_bad_values(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        gym.make("SoftArmReach-v0", **kwargs)

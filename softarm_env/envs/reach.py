@@ -31,6 +31,9 @@ TARGET_MODES = ("workspace", "optimal", "mixed")
 ACTION_MODES = ("velocity", "setpoint")
 # Clamp setpoints span +-1.25 pi: the optimal arms of eq. (5.9) turn the clamp up to 1.19 pi (phi = 3 pi/4).
 SETPOINT_ANGLE = 1.25 * math.pi
+# Scale of the observed length error when no optimal_length_tolerance is set: issue 6's criterion
+# (final length within 5 % of l*).
+OPTIMAL_LENGTH_SCALE = 0.05
 _N_OPTIMAL_NODES = 11
 
 
@@ -94,7 +97,9 @@ class SoftArmReachEnv(SoftArmEnv):
     | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
-    `Box(-inf, inf, (20,), float32)` (2 more with `reaching_arm_observation=True`, 4 more with `precision_observation=True`); `env.observation_structure` gives the slices in this order.
+    `Box(-inf, inf, (20,), float32)` (2 more with `reaching_arm_observation=True`, 4 more with
+`precision_observation=True`, 3 more with `optimal_length_observation=True`);
+`env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
     |-------|----------------|--------------------------------------------------------------------|------|
@@ -113,6 +118,12 @@ class SoftArmReachEnv(SoftArmEnv):
     | 20-21 | elastica_configuration | only with `reaching_arm_observation=True`: (alpha_e / pi, l_e / L), the shortest arm in `length_range` whose quasi-static tip is the target, and its clamp angle (`softarm_env.elastica.reaching_arm`, solved at each reset: 5-30 ms) | - |
     | +2    | precision_error | only with `precision_observation=True`: e / (\|e\| + `success_tolerance`), e = target - tip | - |
     | +2    | precision_speed | only with `precision_observation=True`: v / (\|v\| + `success_speed`), v = tip velocity | - |
+    | +3    | optimal_length | only with `optimal_length_observation=True`: for an optimal-mode target (1, l* / L, d / (\|d\| + s)), d = (l* - l) / l*, s = `optimal_length_tolerance` (0.05 if None); (0, 0, 0) for a workspace target | - |
+
+    The optimal_length entries tell the agent whether the target asks for the optimal arm and the
+    analytical l* of eq. (5.9) for the target's direction (an elastica feature of the target, like
+    elastica_tip: the scripted servo is handed (alpha*, l*) itself); what is left to learn is to
+    reach the target with that arm, next to the snap-back.
 
     The precision entries are the error and the tip velocity in units of the success condition
     the env was made with (`set_success_tolerance` does not rescale them), saturating at 1: 1 cm of
@@ -145,13 +156,17 @@ class SoftArmReachEnv(SoftArmEnv):
       reach is flat in l at its maximum: a 5 % change of l costs 0.6-0.8 mm of reach, and arms
       13 % away from l* still reach a target at 0.98 r_max within the 1 cm tolerance
       (`tests/test_envs_reach_optimal.py`), so a reward on the tip position alone cannot ask for
-      the optimal length; this term poses the task "reach the target with the optimal arm".
+      the optimal length; this term guides the length towards l* on the way, and
+      `optimal_length_tolerance` makes the final length part of the success.
     - *reward_ctrl*: `-ctrl_cost_weight` |a|^2.
     - *reward_success*: `success_bonus` at every step that meets the success condition (once, if
       `terminate_on_success`).
 
     Success (`info["is_success"]`): |tip - target| < `success_tolerance` and tip speed <
-    `success_speed`.
+    `success_speed`; for an optimal-mode target with `optimal_length_tolerance` set, also
+    |l - l*| / l* < `optimal_length_tolerance` (the task "reach with the optimal arm": without it
+    an episode ends at the first success, whatever the length, so no per-step length term can ask
+    for the final length).
 
     `info` (SI units): every reward term; tip_position, tip_velocity, clamp_angle, clamp_velocity,
     outer_length, clamp_moment, feed_force, load_ratio, target, distance, final_error (= distance,
@@ -203,6 +218,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | `length_weight`        | float | `0.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
     | `reaching_arm_observation` | bool | `False`                               | -     | observe the elastica's reaching arm of the target (2 more entries) |
     | `precision_observation` | bool | `False`                                  | -     | observe the error and tip speed in units of the success condition (4 more entries) |
+    | `optimal_length_tolerance` | float | `None`                              | -     | optimal-mode success also needs \|l - l*\| / l* below it, in (0, 1]; None: not needed |
+    | `optimal_length_observation` | bool | `False`                            | -     | observe the optimal length l* of an optimal-mode target (3 more entries) |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
@@ -216,7 +233,8 @@ class SoftArmReachEnv(SoftArmEnv):
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
       step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
       reward terms reward_proximity, reward_settle and reward_length, `action_mode`, and the
-      optional observations elastica_configuration, precision_error and precision_speed; the
+      optional observations elastica_configuration, precision_error, precision_speed and
+      optimal_length, `optimal_length_tolerance`; the
       servo armature of the clamp and the feed (their saturated forces chattered between the
       limits, `models.builder._servo_armature`) and the feed command capped at `max_feed_speed`
       also when it returns the arm into `length_range`.
@@ -255,6 +273,8 @@ class SoftArmReachEnv(SoftArmEnv):
         length_weight: float = 0.0,
         reaching_arm_observation: bool = False,
         precision_observation: bool = False,
+        optimal_length_tolerance: float | None = None,
+        optimal_length_observation: bool = False,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
@@ -304,6 +324,14 @@ class SoftArmReachEnv(SoftArmEnv):
         self._w_length = check_number("length_weight", length_weight, 0.0)
         self._observe_reaching = check_bool("reaching_arm_observation", reaching_arm_observation)
         self._observe_precision = check_bool("precision_observation", precision_observation)
+        self._len_tol = (
+            None
+            if optimal_length_tolerance is None
+            else check_number("optimal_length_tolerance", optimal_length_tolerance, 0.0, 1.0, low_open=True)
+        )
+        self._observe_optimal_length = check_bool("optimal_length_observation", optimal_length_observation)
+        # the scale of the saturating length error: the task's tolerance, or the issue's 5 % criterion
+        self._len_scale = OPTIMAL_LENGTH_SCALE if self._len_tol is None else self._len_tol
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._bonus = check_number("success_bonus", success_bonus)
@@ -376,6 +404,7 @@ class SoftArmReachEnv(SoftArmEnv):
                 "load_ratio": 1,
                 **({"elastica_configuration": 2} if self._observe_reaching else {}),
                 **({"precision_error": 2, "precision_speed": 2} if self._observe_precision else {}),
+                **({"optimal_length": 3} if self._observe_optimal_length else {}),
             },
             frame_skip=frame_skip,
             render_mode=render_mode,
@@ -564,12 +593,21 @@ class SoftArmReachEnv(SoftArmEnv):
             e = 1.0 / (self._dist + self._precision_tol)
             w = 1.0 / (self._speed + self._v_tol)
             obs = np.append(obs, np.float32(((tx - x) * e, (ty - y) * e, vx * w, vy * w)))
+        if self._observe_optimal_length:
+            if self._optimal_target:
+                ell_opt = self._opt[1]
+                d = (ell_opt - self._ell) / ell_opt
+                obs = np.append(obs, np.float32((1.0, ell_opt / L, d / (abs(d) + self._len_scale))))
+            else:
+                obs = np.append(obs, np.zeros(3, np.float32))
         return obs
 
     def _task_step(self, a):
         self._update_features()
         speed = self._speed
         success = self._dist < self._tol and speed < self._v_tol
+        if success and self._optimal_target and self._len_tol is not None:
+            success = self._length_error < self._len_tol  # reach with the optimal arm
         terminated = success and self._terminate_on_success
         phi_new = 0.0 if terminated else self._potential()
         psi_new = 0.0 if terminated else self._proximity()

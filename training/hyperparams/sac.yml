@@ -69,11 +69,22 @@ SoftArmReach-v0:
   # workspace targets (success) and on optimal-mode targets (final length vs l*).
   # Session 3 tried, on top of these settings, the env's length_weight, action_mode=setpoint,
   # reaching_arm_observation and training episodes that go on after a success (runs 7-11 of
-  # training/RESULTS.md): each did worse than without, so none is used here.
+  # training/RESULTS.md): each did worse than without then; the setpoint mode and the reaching
+  # arm are not used. Session 4: length_weight 1 and 3 alone traded reaching for l* (runs 16-17).
   # precision_observation (session 4, run 14): the error and tip speed in units of the success
-  # condition; without them the agents stopped 1.5-3 cm short with near-zero actions. With them
-  # (and the servo fix) the shipped run succeeds on 100 of 100 held-out targets.
-  env_kwargs: {target_mode: mixed, precision_observation: true}
+  # condition; without them the agents stopped 1.5-3 cm short with near-zero actions.
+  # Session 5 (run 18, shipped): the optimal-length task is posed by the success condition itself
+  # (optimal_length_tolerance 0.05: an optimal-mode target counts as reached only with |l - l*| /
+  # l* < 5 %; before, the episode ended at the first success whatever the length, so no per-step
+  # length term could ask for the final length), the length term guides the length on the way
+  # (length_weight 1; 3 in run 19 did as well on length but reached 2 % fewer targets on the
+  # validation seeds), and the agent observes l* of the target (optimal_length_observation).
+  env_kwargs:
+    target_mode: mixed
+    precision_observation: true
+    optimal_length_tolerance: 0.05
+    optimal_length_observation: true
+    length_weight: 1.0
   # 3-step returns carry the success bonus (+10, terminal) back faster than 1-step TD; a first
   # 1-step run reached a mean evaluation distance of only ~0.25 L after 40k steps (25 min).
   n_steps: 3
