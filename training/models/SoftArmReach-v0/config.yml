@@ -7,16 +7,23 @@ vec_env: DummyVecEnv
 env_kwargs:
   target_mode: mixed
   precision_observation: true
+  optimal_length_tolerance: 0.05
+  optimal_length_observation: true
+  length_weight: 1
   shaping_gamma: 0.99
 train_env_kwargs:
   target_mode: mixed
   precision_observation: true
+  optimal_length_tolerance: 0.05
+  optimal_length_observation: true
+  length_weight: 1
   shaping_gamma: 0.99
 hyperparams:
   n_timesteps: 1000000
   policy: MlpPolicy
   env_kwargs:
     target_mode: mixed
+    precision_observation: true
   n_steps: 3
   normalize:
     norm_obs: true
@@ -44,21 +51,22 @@ normalize:
 eval_freq: 10000
 eval_episodes: 10
 command: training/train.py --env SoftArmReach-v0 --algo sac --seed 0 --env-kwargs
-  precision_observation=True --log-folder training/logs --torch-threads 1 --max-minutes
-  50 --no-progress --ship training/models/SoftArmReach-v0 --ship-best --final-eval
-  100
-started: '2026-12-16T19:03:27'
+  precision_observation=True optimal_length_tolerance=0.05 optimal_length_observation=True
+  length_weight=1 --log-folder training/logs --torch-threads 1 --max-minutes 55
+  --no-progress --ship training/models/SoftArmReach-v0 --ship-best --final-eval 100
+started: '2026-12-17T06:04:37'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
-wall_time_s: 3000.0
-trained_timesteps: 222201
-max_minutes: 50.0
+  mujoco: 4.0.1
+wall_time_s: 3300.0
+trained_timesteps: 208123
+max_minutes: 55.0
 stopped_by_wall_clock: true
-finished: '2026-12-16T19:53:28'
+finished: '2026-12-17T06:59:38'
 shipped_checkpoint:
   file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
   timesteps: 160000
-  eval_return: -6.2192088000000005
+  eval_return: -12.460633000000001
