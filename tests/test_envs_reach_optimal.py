@@ -9,7 +9,7 @@ import pytest
 
 import softarm_env  # noqa: F401  (registers the ids)
 from softarm_env.baselines import ElasticaReachPolicy
-from softarm_env.elastica import optimal_arm, radial_reach
+from softarm_env.elastica import optimal_arm, radial_reach, stable_branch_state
 from softarm_env.envs.reach import SETPOINT_ANGLE
 
 LOAD_LENGTH = 0.1  # sqrt(B/P) of the env default [m]
@@ -274,3 +274,25 @@ def test_optimal_length_tolerance_is_part_of_optimal_mode_success():
 def test_optimal_length_options_reject_bad_values(kwargs, name):
     with pytest.raises(ValueError, match=name):
         gym.make("SoftArmReach-v0", **kwargs)
+
+
+@pytest.mark.parametrize("phi", PHIS)
+def test_optimal_length_success_is_feasible(phi):
+    """With |l - l*| / l* < 5 % (``optimal_length_tolerance=0.05``) a stable quasi-static tip still comes
+    within 2-5 mm of the optimal-mode target at 0.98 r_max, inside the 1 cm success tolerance: the
+    condition asks for the optimal arm without making the target unreachable (a 0.5 mrad grid in alpha
+    about alpha*)."""
+    arm = optimal_arm(phi)
+    l_opt, r_max = arm.arm_length * LOAD_LENGTH, arm.radius * LOAD_LENGTH
+    target = 0.98 * r_max * np.array([math.sin(phi), -math.cos(phi)])
+    for f in (0.95, 1.0, 1.05):
+        ell = f * l_opt
+        load_ratio = (2.0 * ell / (math.pi * LOAD_LENGTH)) ** 2
+        gaps = []
+        for alpha in arm.alpha + np.arange(-0.3, 0.3, 5e-4):
+            try:
+                st = stable_branch_state(load_ratio, float(alpha))
+            except ValueError:  # past the snap-back fold: no stable equilibrium there
+                continue
+            gaps.append(math.hypot(float(st.x) * ell - target[0], float(st.y) * ell - target[1]))
+        assert 0.002 < min(gaps) < 0.005
