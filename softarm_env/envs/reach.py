@@ -98,8 +98,8 @@ class SoftArmReachEnv(SoftArmEnv):
 
     ## Observation Space
     `Box(-inf, inf, (20,), float32)` (2 more with `reaching_arm_observation=True`, 4 more with
-`precision_observation=True`, 3 more with `optimal_length_observation=True`);
-`env.observation_structure` gives the slices in this order.
+    `precision_observation=True`, 3 more with `optimal_length_observation=True`);
+    `env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
     |-------|----------------|--------------------------------------------------------------------|------|
@@ -234,8 +234,8 @@ class SoftArmReachEnv(SoftArmEnv):
       step, 20 ms control step). Revised before the first release: `target_mode="mixed"`, the
       reward terms reward_proximity, reward_settle and reward_length, `action_mode`, and the
       optional observations elastica_configuration, precision_error, precision_speed and
-      optimal_length, `optimal_length_tolerance`; the
-      servo armature of the clamp and the feed (their saturated forces chattered between the
+      optimal_length, the success option `optimal_length_tolerance`; the servo armature of the
+      clamp and the feed (their saturated forces chattered between the
       limits, `models.builder._servo_armature`) and the feed command capped at `max_feed_speed`
       also when it returns the arm into `length_range`.
     """
