@@ -200,7 +200,7 @@ def _feed_library_arithmetic(h):
         special.ellipk(m), special.ellipkm1(1.0 - m), special.ellipe(m),
         special.ellipkinc(x, m), special.ellipeinc(x, m), *special.ellipj(x, m),
         np.array([f(v) for f in (math.sin, math.cos, math.exp, math.log1p) for v in np.abs(x[:64])]),
-        np.array([math.atan2(a, b) + math.hypot(a, b) + math.sqrt(abs(a)) + math.asin(a / 3.0) for a, b in zip(x[:64], x[64:128])]),
+        np.array([math.atan2(p, q) + math.hypot(p, q) + math.sqrt(abs(p)) + math.asin(p / 3.0) for p, q in zip(x[:64], x[64:128])]),
     ):
         h.update(np.ascontiguousarray(y).tobytes())
 

@@ -555,7 +555,8 @@ class SoftArmReachEnv(SoftArmEnv):
         self._dist = float(np.hypot(x - tx, y - ty))
         self._speed = float(np.hypot(vx, vy))
         self._verr = float(np.hypot(x - px, y - py)) / ell
-        self._length_error = abs(ell - self._opt[1]) / self._opt[1]  # |l - l*| / l*
+        self._length_offset = (self._opt[1] - ell) / self._opt[1]  # (l* - l) / l*
+        self._length_error = abs(self._length_offset)  # |l - l*| / l*, bit for bit
 
     def _potential(self):
         (px, py), (tx, ty) = self._pxy, self._txy
@@ -595,9 +596,8 @@ class SoftArmReachEnv(SoftArmEnv):
             obs = np.append(obs, np.float32(((tx - x) * e, (ty - y) * e, vx * w, vy * w)))
         if self._observe_optimal_length:
             if self._optimal_target:
-                ell_opt = self._opt[1]
-                d = (ell_opt - self._ell) / ell_opt
-                obs = np.append(obs, np.float32((1.0, ell_opt / L, d / (abs(d) + self._len_scale))))
+                d = self._length_offset
+                obs = np.append(obs, np.float32((1.0, self._opt[1] / L, d / (self._length_error + self._len_scale))))
             else:
                 obs = np.append(obs, np.zeros(3, np.float32))
         return obs
