@@ -16,4 +16,4 @@ python3 -m venv "$venv"
 "$venv/bin/pip" install -q --upgrade pip
 # torch==2.13.0 (train extra) is the CPU wheel this project's machines carry; see pyproject.
 # The constraints pin the versions the shipped agents and recorded digests were made with.
-"$venv/bin/pip" install -q -c scripts/constraints.txt -e ".[dev,train,bench]"
+"$venv/bin/pip" install -q -c scripts/constraints.txt -e ".[dev,train,bench,sweep]"

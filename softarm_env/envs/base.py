@@ -158,7 +158,7 @@ def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept
     ``stable_branch_state``); a branch that does not exist at alpha is skipped. A candidate whose
     tip is provably farther from the simulated tip than one already solved, by the coarse table
     :class:`BranchTipGrid` and its error bound, is not solved: the result is the same as solving
-    every candidate (tests/test_envs_branch_fast.py), at about half the cost where the preferred
+    every candidate (tests/test_envs_branch_tables.py), at about half the cost where the preferred
     branch is not accepted (the sleeve).
     """
     r = float(load_ratio)
@@ -241,7 +241,7 @@ class BranchTipGrid:
     in alpha, with alpha_s of the query from the fast path's table
     (:func:`softarm_env.elastica.clamp_fast.tabulated_snap_angle`), so that it says "no branch"
     exactly where the fast path does. The largest error found on random points is given in
-    tests/test_envs_branch_fast.py; ``ERROR_BOUND`` is several times that.
+    tests/test_envs_branch_tables.py; ``ERROR_BOUND`` is several times that.
     """
 
     ERROR_BOUND = 0.01

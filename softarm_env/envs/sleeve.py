@@ -77,7 +77,7 @@ class _ExpSpline:
     The same floating-point operations as ``scipy.interpolate.PPoly.__call__`` (interval search
     closed on the right at the last node, then sum_k c[3 - k] s^k with s^k built by repeated
     multiplication) and the same ``np.exp``, so the value is bitwise that of
-    ``float(np.exp(spline(a)))`` (tests/test_envs_sleeve_fast.py).
+    ``float(np.exp(spline(a)))`` (tests/test_envs_sleeve_optimised.py).
     """
 
     def __init__(self, spline, lo, hi):

@@ -295,7 +295,7 @@ class ArmModel:
         xi in (h/2, 3h/2) (one, spacing h) differ from those two constants. ``np.interp`` returns
         the constants there bit for bit (zero slope), so the channel can be written in full only
         when the slide moves that window by a vertex, and the window entries otherwise: the
-        stiffnesses are bitwise those of ``np.interp`` over all vertices (tests/test_models_channel_fast.py).
+        stiffnesses are bitwise those of ``np.interp`` over all vertices (tests/test_models_channel_window.py).
         """
         self._chan_window = None
         if not self._has_channel:
