@@ -1,6 +1,6 @@
-r"""The subprocess side of :class:`softarm_env.vector.BatchedSubprocVecEnv` (no stable-baselines3 import).
+r"""The subprocess side of :class:`softarm_env.sb3.BatchedSubprocVecEnv` (no stable-baselines3 import).
 
-Kept apart from ``softarm_env.vector`` so that a worker process imports only what its envs need
+Kept apart from ``softarm_env.sb3`` so that a worker process imports only what its envs need
 (importing stable-baselines3 imports torch: ~1-2 s and ~200 MB per process). The protocol: each
 message is ``(command, data)``; each reply ``(status, payload)``, status ``OK`` or ``ERR`` (payload
 ``(command, traceback text)``: the worker stays alive after an env raised). ``step`` carries the

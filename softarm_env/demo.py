@@ -15,7 +15,8 @@ r"""The main-job demo: the shipped agents in MuJoCo, their videos, the throw aga
 5. prints a short results table and returns 0.
 
 ``load_agent`` is also what ``training/evaluate.py`` uses, so the demo and the evaluation load
-agents the same way. stable-baselines3 and torch are imported only when an agent is loaded.
+agents the same way. stable-baselines3 and torch are imported only when an agent is loaded
+(``softarm_env.sb3``).
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import pickle
 import time
 from pathlib import Path
 
@@ -45,8 +45,6 @@ __all__ = [
 
 #: Shipped agents of the repository checkout (``training/models/<env id>/``).
 MODELS_DIR = Path(__file__).resolve().parents[1] / "training" / "models"
-
-_ALGOS = ("ppo", "sac", "td3")
 
 
 @dataclasses.dataclass
@@ -82,8 +80,9 @@ def load_agent(model_dir, best=False) -> Agent:
     """Load an agent from a run folder or a shipped folder (``config.yml`` + ``model.zip``).
 
     ``best=True`` loads ``best_model.zip`` (the EvalCallback's best checkpoint, with its own
-    ``best_vecnormalize.pkl``) instead of the final model. ``vecnormalize.pkl``, where present, supplies the observation normalisation
-    (frozen: ``training=False``).
+    ``best_vecnormalize.pkl``) instead of the final model. ``vecnormalize.pkl``, where present,
+    supplies the observation normalisation (frozen: ``training=False``). Needs the ``train``
+    extra (``softarm_env.sb3``).
     """
     import yaml
 
@@ -94,27 +93,16 @@ def load_agent(model_dir, best=False) -> Agent:
     with open(cfg_path) as f:
         cfg = yaml.safe_load(f)
     algo = cfg["algo"]
-    if algo not in _ALGOS:
-        raise ValueError(f"config.yml algo must be one of {_ALGOS}, got {algo!r}")
     zip_path = path / ("best_model.zip" if best else "model.zip")
     if not zip_path.is_file():
         raise FileNotFoundError(f"no model file {zip_path}")
-    try:
-        import torch
-        from stable_baselines3 import PPO, SAC, TD3
-    except ImportError as err:  # pragma: no cover - depends on the installed extras
-        raise ImportError("loading agents needs the train extra: pip install 'softarm-env[train]'") from err
-    torch.set_num_threads(1)  # the same arithmetic as the evaluation that wrote eval.json
-    model = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo].load(str(zip_path), device="cpu")
-    normalizer = None
+    from .sb3 import load_model, load_normalizer
+
+    model = load_model(zip_path, algo)
     vn_path = path / ("best_vecnormalize.pkl" if best else "vecnormalize.pkl")
     if best and not vn_path.is_file():
         vn_path = path / "vecnormalize.pkl"
-    if vn_path.is_file():
-        with open(vn_path, "rb") as f:
-            normalizer = pickle.load(f)  # VecNormalize pickles without its venv; normalize_obs needs none
-        normalizer.training = False
-        normalizer.norm_reward = False
+    normalizer = load_normalizer(vn_path) if vn_path.is_file() else None
     return Agent(cfg["env_id"], algo, dict(cfg.get("env_kwargs") or {}), model, normalizer, path)
 
 
@@ -174,8 +162,8 @@ def evaluate_agent(agent: Agent, episodes=10, seed=1_000_000, with_baselines=Tru
     """Metrics of ``agent`` and of the baselines over the same ``episodes`` seeded episodes.
 
     Seeds are ``seed + k``; the default base lies far from the training (0..) and EvalCallback
-    (10000..) seeds, so the targets are held out. Returns the dict of the metrics JSON (issue 6
-    keys: env_id, episodes, success_rate, mean_final_error, mean_length_error_vs_optimal,
+    (10000..) seeds, so the targets are held out. Returns the dict of the metrics JSON (keys:
+    env_id, episodes, success_rate, mean_final_error, mean_length_error_vs_optimal,
     mean_landing_distance, baselines). With two :func:`evaluation_modes`, the first gives the
     top-level metrics, the second's are filed under ``"<name>_mode"`` (for the agent and each
     baseline), and its length error against l* is also the top-level

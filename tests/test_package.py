@@ -26,6 +26,24 @@ def test_package_import_is_cheap():
     assert not {"mujoco", "gymnasium", "matplotlib", "torch"} & loaded
 
 
+def test_stable_baselines3_is_imported_only_with_softarm_env_sb3():
+    loaded = _modules_after_import("softarm_env.demo, softarm_env.video, softarm_env._vector_worker, softarm_env.envs")
+    assert not {"stable_baselines3", "torch"} & loaded
+
+
+def test_sb3_subpackage_without_stable_baselines3_names_the_train_extra():
+    code = (
+        "import sys\n"
+        "sys.modules['stable_baselines3'] = None  # import of it raises ImportError\n"
+        "try:\n"
+        "    import softarm_env.sb3\n"
+        "except ImportError as err:\n"
+        "    print(err)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    assert "train" in out and "pip install 'softarm-env[train]'" in out, out
+
+
 @pytest.mark.parametrize(
     "code",
     [

@@ -1,4 +1,4 @@
-"""softarm_env.vector.BatchedSubprocVecEnv: an SB3 VecEnv whose workers step several envs per message.
+"""softarm_env.sb3.BatchedSubprocVecEnv: an SB3 VecEnv whose workers step several envs per message.
 
 Reference: SB3's DummyVecEnv stepping the same seeded envs one after the other in this process;
 observations, rewards, dones and the auto-reset entries (terminal_observation,
@@ -24,7 +24,7 @@ from stable_baselines3.common.monitor import Monitor  # noqa: E402
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv  # noqa: E402
 
 import softarm_env  # noqa: E402,F401
-from softarm_env.vector import BatchedSubprocVecEnv, VectorWorkerError, default_n_workers  # noqa: E402
+from softarm_env.sb3 import BatchedSubprocVecEnv, VectorWorkerError, default_n_workers  # noqa: E402
 
 CATAPULT = "SoftArmCatapult-v0"
 
