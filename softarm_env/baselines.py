@@ -15,7 +15,11 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
   sleeve inclination at which a load p is in quasi-static equilibrium (ch. 13). A feedback policy
   built on it (alpha -> alpha_eq(p(l)) with length and rate feedback) held the rod in at most
   1 of 8 episodes for every gain tried, so no scripted Sleeve baseline is shipped yet.
-* :func:`evaluate` runs a policy for N seeded episodes and returns the metrics of issue 6.
+* :func:`best_open_loop_throw` (SoftArmCatapult-v0): the best throw of the simplest open-loop
+  policy, a constant clamp speed with the release commanded from a fixed step on, found by
+  exhaustive search on the env itself: the reference a learned throw must beat to be more than a
+  timing.
+* :func:`evaluate` runs a policy for N seeded episodes and returns the task metrics.
 """
 
 from __future__ import annotations
@@ -30,6 +34,8 @@ __all__ = [
     "ElasticaCatapultPolicy",
     "ElasticaReachPolicy",
     "rigid_arm_throw",
+    "open_loop_throw",
+    "best_open_loop_throw",
     "sleeve_equilibrium_angle",
     "evaluate",
     "CATAPULT_SCRIPTED_SCORE",
@@ -104,8 +110,97 @@ def rigid_arm_throw(arm_length, max_clamp_speed, ground_depth=2.0, gravity=9.81,
     return float(x[i]), float(a[i])
 
 
+#: Clamp speeds (fractions of the motor limit) of the coarse grid of :func:`best_open_loop_throw`.
+OPEN_LOOP_SPEEDS = (0.25, 0.5, 0.75, 1.0)
+#: Spacing [control steps] of the coarse grid of release steps of :func:`best_open_loop_throw`.
+OPEN_LOOP_STEP_SPACING = 5
+
+
+def open_loop_throw(env, speed, release_step, seed):
+    """Landing distance / l of one open-loop throw: action (speed, -1) before ``release_step``,
+    (speed, +1) from it on, in the episode of ``seed`` (0 if the mass has not landed by its end)."""
+    wind_up = np.array([speed, -1.0], np.float32)
+    release = np.array([speed, 1.0], np.float32)
+    env.reset(seed=int(seed))
+    t, info, done = 0, {}, False
+    while not done:
+        _, _, term, trunc, info = env.step(release if t >= release_step else wind_up)
+        done = term or trunc
+        t += 1
+    return float(info.get("landing_distance", 0.0))
+
+
+def best_open_loop_throw(env_id="SoftArmCatapult-v0", load_ratio=3.0, seeds=range(5), speeds=OPEN_LOOP_SPEEDS,
+                         release_steps=None, refine=2, **env_kwargs):
+    r"""Best open-loop throw: a constant clamp speed, the release commanded from step k on.
+
+    The action is (speed, -1) before step k and (speed, +1) from step k on (the env releases after
+    ``release_hold_steps`` commanding steps); every throw runs on ``gym.make(env_id,
+    load_ratio_range=(load_ratio, load_ratio), **env_kwargs)`` for each seed of ``seeds``, and
+    is scored by its mean landing distance / l over them (one policy for all seeds: it is open
+    loop). Search: every speed of ``speeds`` (fractions of the motor limit) with every release
+    step of ``release_steps`` (default: every ``OPEN_LOOP_STEP_SPACING``-th step of the episode),
+    then ``refine`` rounds around the best throw so far, each halving the speed spacing (the two
+    neighbours of the best speed, within (0, 1]) and trying every step within the release-step
+    spacing of the best step (the first round; then the spacing halves too).
+
+    Returns a dict: ``mean_landing_distance``, ``speed``, ``release_step``, ``landing_distances``
+    (per seed), ``load_ratio``, ``seeds``, ``episodes`` (throws simulated) and ``grid``: every
+    throw tried as [speed, release_step, mean landing distance / l].
+    """
+    import gymnasium as gym
+
+    from .envs import register_envs
+
+    if "load_ratio_range" in env_kwargs:
+        raise ValueError("pass load_ratio, not load_ratio_range: the search runs at one load ratio")
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must not be empty")
+    register_envs()
+    r = float(load_ratio)
+    env = gym.make(env_id, load_ratio_range=(r, r), **env_kwargs)
+    try:
+        if release_steps is None:
+            release_steps = range(0, int(env.spec.max_episode_steps), OPEN_LOOP_STEP_SPACING)
+        release_steps = sorted(set(int(k) for k in release_steps))
+        speeds = sorted(set(float(s) for s in speeds))
+        tried = {}  # (speed, k) -> landing distances over the seeds
+
+        def run(speed, ks):
+            for k in ks:
+                if (speed, k) not in tried:
+                    tried[(speed, k)] = [open_loop_throw(env, speed, k, seed) for seed in seeds]
+
+        for s in speeds:
+            run(s, release_steps)
+        ds = min(np.diff(speeds)) if len(speeds) > 1 else 0.5 * speeds[0]
+        dk = min(np.diff(release_steps)) if len(release_steps) > 1 else 1
+        for _ in range(int(refine)):
+            s0, k0 = max(tried, key=lambda key: np.mean(tried[key]))
+            ds, dk = 0.5 * ds, max(1, dk)
+            ks = range(max(0, k0 - dk + 1), k0 + dk)
+            for s in (s0 - ds, s0, s0 + ds):
+                if 0.0 < s <= 1.0:
+                    run(round(s, 6), ks)
+            dk = max(1, dk // 2)
+        (speed, k), dists = max(tried.items(), key=lambda item: np.mean(item[1]))
+    finally:
+        env.close()
+    return {
+        "mean_landing_distance": float(np.mean(dists)),
+        "speed": float(speed),
+        "release_step": int(k),
+        "landing_distances": [float(d) for d in dists],
+        "load_ratio": r,
+        "seeds": seeds,
+        "episodes": len(tried) * len(seeds),
+        "grid": [[s, k, float(np.mean(d))] for (s, k), d in sorted(tried.items())],
+    }
+
+
 def evaluate(env, policy, episodes=5, seed=0):
-    """Run ``policy`` for ``episodes`` seeded episodes; return a dict of the issue-6 metrics.
+    """Run ``policy`` for ``episodes`` seeded episodes; return a dict of the task metrics.
 
     Keys: episodes, mean_return, and per task mean_landing_distance (Catapult), success_rate and
     mean_final_error (Reach, Sleeve), mean_length_error_vs_optimal and length_within_5_percent
