@@ -103,3 +103,37 @@ def test_cli_rejects_unknown_env_and_bad_override(tmp_path):
     proc = subprocess.run(base + ["--env", "SoftArmCatapult-v0", "--hyperparams", "n_steps"], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode != 0 and "key=value" in proc.stderr
+
+
+def test_evaluate_env_kwargs_override_reaches_agent_and_baselines(tmp_path):
+    """--env-kwargs load_ratio_range=[4,4]: the agent and the scripted throw both run at P/Pcr = 4
+    on the same episodes (the baseline's metrics are those of the same episodes run directly)."""
+    import json
+
+    import gymnasium as gym
+
+    from softarm_env.baselines import ElasticaCatapultPolicy, evaluate
+    from softarm_env.demo import MODELS_DIR
+    from training.evaluate import main as evaluate_main
+
+    model = MODELS_DIR / "SoftArmCatapult-v0"
+    if not (model / "model.zip").is_file():
+        pytest.skip("no shipped Catapult agent")
+    out = tmp_path / "eval.json"
+    assert evaluate_main(["--model", str(model), "--episodes", "2", "--no-video", "--json", str(out),
+                          "--env-kwargs", "load_ratio_range=[4,4]"]) == 0
+    ev = json.loads(out.read_text())
+    assert ev["env_kwargs"]["load_ratio_range"] == [4, 4] and ev["env_kwargs_override"] == {"load_ratio_range": [4, 4]}
+    for key in ("env_id", "episodes", "mean_landing_distance", "baselines", "check"):
+        assert key in ev
+    assert set(ev["baselines"]) == {"elastica_scripted", "rigid_arm"}
+    env = gym.make("SoftArmCatapult-v0", **ev["env_kwargs"])
+    direct = evaluate(env, ElasticaCatapultPolicy(env), episodes=2, seed=ev["seed"])
+    env.reset(seed=0)
+    assert env.unwrapped.load_ratio == 4.0
+    env.close()
+    assert ev["baselines"]["elastica_scripted"]["mean_landing_distance"] == pytest.approx(direct["mean_landing_distance"], abs=1e-12)
+    default = gym.make("SoftArmCatapult-v0")
+    at3 = evaluate(default, ElasticaCatapultPolicy(default), episodes=2, seed=ev["seed"])
+    default.close()
+    assert at3["mean_landing_distance"] != pytest.approx(direct["mean_landing_distance"])

@@ -1,10 +1,13 @@
 """Evaluate a trained agent against the scripted elastica and rigid-arm baselines; write JSON + mp4.
 
     python training/evaluate.py --model training/models/SoftArmReach-v0 --episodes 100 --json OUT.json
+    python training/evaluate.py --model training/models/SoftArmCatapult-v0 --env-kwargs load_ratio_range=[4,4]
 
 The agent (deterministic policy) and every baseline run the same seeded episodes, seeds
 ``--seed + k`` (default base 1000000: apart from the training seeds 0.. and the EvalCallback seeds
-10000.., so the targets are held out). The JSON has the issue-6 keys: ``env_id``, ``episodes``,
+10000.., so the targets are held out), on the agent's env with ``--env-kwargs key=value``
+overriding its kwargs (values parsed as YAML, as in train.py; the JSON's ``env_kwargs`` are those
+evaluated, ``env_kwargs_override`` the overrides). The JSON has the keys ``env_id``, ``episodes``,
 ``success_rate`` (Reach, Sleeve), ``mean_final_error``, ``mean_length_error_vs_optimal`` (Reach in
 the optimal-length mode), ``mean_landing_distance`` (Catapult) and ``baselines`` {name: same
 metrics}; distances are in the env's units (landing distance / l; final error in m). The video
@@ -15,6 +18,7 @@ JSON path with ``.mp4``; ``--no-video`` skips it).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -24,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 
 import softarm_env  # noqa: E402,F401  (headless GL backend before mujoco is imported)
 from softarm_env.demo import evaluate_agent, load_agent, record_agent  # noqa: E402
+from training.common import parse_key_values  # noqa: E402
 
 DEFAULT_SEED = 1_000_000
 CHECK_EPISODES = 3
@@ -39,6 +44,8 @@ def build_parser():
     p.add_argument("--no-video", action="store_true")
     p.add_argument("--no-baselines", action="store_true")
     p.add_argument("--best", action="store_true", help="use best_model.zip (EvalCallback) instead of model.zip")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="override the agent's env kwargs for the agent and every baseline, e.g. load_ratio_range=[4,4]")
     return p
 
 
@@ -46,10 +53,15 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.episodes < 1:
         raise SystemExit(f"--episodes must be >= 1, got {args.episodes}")
+    override = parse_key_values(args.env_kwargs, "--env-kwargs")
     t0 = time.perf_counter()
     agent = load_agent(args.model, best=args.best)
+    if override:
+        agent = dataclasses.replace(agent, env_kwargs={**agent.env_kwargs, **override})
     metrics = evaluate_agent(agent, episodes=args.episodes, seed=args.seed, with_baselines=not args.no_baselines)
     metrics["model"] = "best_model.zip" if args.best else "model.zip"
+    if override:
+        metrics["env_kwargs_override"] = override
     # The first few episodes alone, so that a test can re-run them quickly and compare
     # (tests/test_training_shipped.py).
     n_check = min(CHECK_EPISODES, args.episodes)

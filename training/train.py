@@ -43,7 +43,7 @@ def build_parser():
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: YAML, else 1)")
     p.add_argument("--vec-env", choices=("batched", "subproc", "dummy"), default="batched",
-                   help="vectorisation for n-envs > 1: softarm_env.vector.BatchedSubprocVecEnv (one block of envs per core, "
+                   help="vectorisation for n-envs > 1: softarm_env.sb3.vector.BatchedSubprocVecEnv (one block of envs per core, "
                         "the first stepped by the main process, the others by worker processes), SB3's SubprocVecEnv "
                         "(one process per env) or DummyVecEnv")
     p.add_argument("--seed", type=int, default=0)
@@ -118,7 +118,7 @@ def train(args) -> Path:
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    from softarm_env.vector import BatchedSubprocVecEnv
+    from softarm_env.sb3.vector import BatchedSubprocVecEnv
 
     from training.callbacks import SaveVecNormalizeOnBest, SuccessToleranceCurriculum, TqdmCallback, WallClockLimit
 
