@@ -1,19 +1,24 @@
-"""The restructured env steps (issue 7) give bit for bit what the code before them gave.
+"""Seeded env rollouts give exactly the recorded results: bit for bit where the platform's
+arithmetic is the recording platform's, within a tolerance elsewhere.
 
 Long seeded rollouts through ``gym.make`` (time limits, resets, throws and landings, injection
 and ejection) are reduced to a SHA-256 of everything an agent or a logger sees: the observation
 bytes, the reward's bits, terminated/truncated, and every info key with its value's type and
 exact bits (arrays: dtype, shape, bytes; floats: ``float.hex``), reset infos included. The
-digests below were recorded with the tree before the speed-ups of session 3 (HEAD b443663) and
-re-recorded once, in session 4, for a deliberate physics change (the servo armature), so any
-other change of a value, a type or a key fails here.
+digests pin the physics and the task code: a change of any value, type or key fails here, and a
+deliberate change of the physics re-records them (and ``VALUES``).
 
 MuJoCo's arithmetic is only reproducible on the same floating-point platform, so the digests are
 checked only where a platform fingerprint (a small MJCF model of this file's own, stepped by bare
 ``mj_step`` calls, the numpy, BLAS, scipy.special and libm functions the envs call, and the CPU
-features numpy detects) matches the one recorded beside them; elsewhere the test is skipped, saying
-so (MuJoCo 4.1.0 gives another fingerprint than the pinned 4.0.1). The fingerprint model does not
-depend on the project's code, so a change of the project's physics fails here rather than skips.
+features numpy detects) matches the one recorded beside them; elsewhere that test is skipped,
+saying so (MuJoCo 4.1.0 gives another fingerprint than the pinned 4.0.1). The fingerprint model
+does not depend on the project's code, so a change of the project's physics fails here rather
+than skips.
+
+On every platform, the same rollouts are also compared with recorded numbers (``VALUES``: episode
+ends, returns, the final tip position and observation entries) to ``RTOL``, so that other CPUs
+still check the physics.
 """
 
 from __future__ import annotations
@@ -31,14 +36,9 @@ from scipy import special
 
 import softarm_env  # noqa: F401  (registers the ids)
 
-# Recorded with HEAD b443663 (the tree before session 3's changes), x86_64, mujoco 4.0.1, numpy 2.4;
-# re-recorded in session 4 after one deliberate physics change, the servo armature of
-# builder._servo_armature (the saturated servos chattered between their force limits) and the
-# Reach feed's capped return speed: every other change since is checked against these.
-# Session 5 found a machine (AMD EPYC, AVX2, no AVX-512) on which session 4's tree (600455a)
-# gave other digests than its recording machine although the MuJoCo part of the fingerprint
-# matched; the fingerprint now also covers the library arithmetic and the CPU features, and the
-# digests below are those of session 4's tree (87c503c) recomputed on that machine.
+# Recorded on x86_64 (AMD EPYC, AVX2, no AVX-512), mujoco 4.0.1, numpy 2.4. Matching MuJoCo
+# fingerprints alone proved not enough (two machines differed in the Reach digests): the
+# fingerprint also covers the library arithmetic and the CPU features.
 PHYSICS_FINGERPRINT = "0ab66a4e4e0ca21771d7b328b81c6b302159f1312fe5b1117a9149d0544ea961"
 DIGESTS = {  # case: (digest, episode ends)
     "catapult": ("8e80cbcf3eaff08ee9fa5925cef2418f56bf00696cf8b14b5da3c2d0a2d2f7f2", 53),
@@ -48,7 +48,6 @@ DIGESTS = {  # case: (digest, episode ends)
     "sleeve_wide": ("5e8c33e9e9bb0dc053d853fcbe16b44a2adb0b277b43220cd9b08c6e909c393c", 11),  # one divergence
     "catapult_long": ("907d70f83bb40a06654b0be5ac0d42a6b5bed983a1e4e38e8c9f214f91f71eee", 320),
     "sleeve_long": ("6fba0ceaad1e28002f60504f55f79c82a5f9f41a7080fbf8875352b6aa829065", 134),
-    # Reach: first recorded with session 3's reach.py (its reward terms and action modes settled then)
     "reach": ("fb6771a469947124d954153e06ef4a45c3292ded275b176812f8dc16dbaa727b", 4),
     "reach_setpoint": ("09d2972e15b75dd9767c5d1072f365daf15e1485bd94394fcf7254417586b781", 3),
     "reach_optimal": ("10f1c833ef437b3ce6d8314e554fe700d9ec5fed1f19da08c572f4b19c5255f9", 3),
@@ -68,7 +67,7 @@ CASES = {
     "sleeve": ("SoftArmSleeve-v0", {}, 1000, 5),
     "sleeve_wide": ("SoftArmSleeve-v0", dict(p_range=(0.5, 6.0), length_limits=(0.1, 1.95)), 400, 8),
 }
-# Recorded after the other cases (session 3's reach.py), checked by their own test.
+# Reach cases, checked by their own test.
 REACH_CASES = {
     "reach": ("SoftArmReach-v0", {}, 800, 3),
     "reach_setpoint": ("SoftArmReach-v0", dict(action_mode="setpoint"), 600, 4),
@@ -78,6 +77,36 @@ REACH_CASES = {
 SLOW_CASES = {
     "catapult_long": ("SoftArmCatapult-v0", {}, 6000, 13),
     "sleeve_long": ("SoftArmSleeve-v0", {}, 6000, 15),
+}
+
+
+# rollout_values of each case, recorded where the digests were (their tree and platform).
+# RTOL: a velocity kick of 1e-13 m/s to every dof at every reset (1e3 times the round-off of these
+# velocities) moved every value below by at most 4e-10 relative (the float32 observations not at
+# all): 1e-6 leaves a factor of 1e3 for another CPU's round-off (and BLAS/libm kernels) to grow
+# through a rollout, while a change of the physics or of a reward moves these numbers by far more
+# (a change of the rod model moved the sleeve's episode ends from 20 to 15). ATOL [m, reward
+# units] is for values near zero, where a relative tolerance means nothing.
+RTOL, ATOL = 1e-6, 1e-9
+VALUES = {  # case: rollout_values(case) on the digests' recording platform
+    "catapult": {"ends": 53, "return": 2.5434791933424923, "first_return": -0.04812631575441106,
+        "tip": [-0.002229179756962846, -0.34449342976901975], "obs": [-0.006461390759795904, -0.998531699180603, 0.05129372701048851, -0.004559692461043596]},
+    "catapult_aids": {"ends": 23, "return": -6.493275984745903, "first_return": 0.10944021098737775,
+        "tip": [-0.34100143971490143, -0.03010904434577079], "obs": [-0.9884099960327148, -0.08727259188890457, 0.06644807755947113, -1.7063710689544678]},
+    "catapult_ratios": {"ends": 17, "return": 0.5233353668486013, "first_return": -0.010409080924655707,
+        "tip": [0.0041241550836402996, -0.6006544824864981], "obs": [0.01195407286286354, -1.7410274744033813, 0.005965312477201223, -1.162333369255066]},
+    "reach": {"ends": 4, "return": -264.8907045124406, "first_return": -42.91358877433161,
+        "tip": [-0.006863616488327118, -0.2779423938848556], "obs": [-0.01634194329380989, -0.6617676019668579, -0.01835215836763382, 0.03715265169739723]},
+    "reach_mixed": {"ends": 3, "return": -395.8005605467795, "first_return": -83.03370575376003,
+        "tip": [0.06251680464899102, -0.4026405643552695], "obs": [0.14884953200817108, -0.9586679935455322, 0.02789977937936783, -0.0170994084328413]},
+    "reach_optimal": {"ends": 3, "return": -466.8764263072871, "first_return": -173.9555658039334,
+        "tip": [0.04640114134830255, -0.3812902986303814], "obs": [0.11047890782356262, -0.9078340530395508, 0.024011580273509026, 0.03174537792801857]},
+    "reach_setpoint": {"ends": 3, "return": -324.2648299953276, "first_return": -138.6256144936924,
+        "tip": [0.009728293416991333, -0.30300828371194033], "obs": [0.0231626033782959, -0.7214483022689819, 0.0380428321659565, -0.11664367467164993]},
+    "sleeve": {"ends": 20, "return": 506.4532836864213, "first_return": 13.629635491890209,
+        "tip": [0.684932305913654, -0.2653151601063953], "obs": [1.4830989837646484, 0.6983155608177185, 0.4718795120716095, 0.8816630244255066]},
+    "sleeve_wide": {"ends": 11, "return": -1517.4705477916714, "first_return": 17.051807886658374,
+        "tip": [0.34296341141953446, 0.4292774748391604], "obs": [0.998808741569519, -0.026817813515663147, 0.7944466471672058, 0.6073339581489563]},
 }
 
 
@@ -113,26 +142,52 @@ def _actions(env_id, space, rng, n):
     return a
 
 
-def rollout_digest(case):
-    """SHA-256 hex digest of a seeded rollout of ``CASES[case]`` (see the module docstring)."""
+def _rollout(case):
+    """The seeded rollout of ``case``: yields ``(obs, info)`` after each reset and
+    ``(obs, reward, terminated, truncated, info)`` after each step."""
     env_id, kwargs, steps, seed = {**CASES, **SLOW_CASES, **REACH_CASES}[case]
     env = gym.make(env_id, **kwargs)
+    try:
+        yield env.reset(seed=seed)
+        for a in _actions(env_id, env.action_space, np.random.default_rng(seed), steps):
+            out = env.step(a)
+            yield out
+            if out[2] or out[3]:
+                yield env.reset()
+    finally:
+        env.close()
+
+
+def rollout_digest(case):
+    """SHA-256 hex digest of a seeded rollout of ``case`` and its episode ends (see the module docstring)."""
     h = hashlib.sha256()
-    obs, info = env.reset(seed=seed)
-    _feed(h, obs)
-    _feed(h, info)
     ends = 0
-    for a in _actions(env_id, env.action_space, np.random.default_rng(seed), steps):
-        obs, reward, terminated, truncated, info = env.step(a)
-        for v in (obs, reward, terminated, truncated, info):
+    for event in _rollout(case):
+        for v in event:
             _feed(h, v)
+        ends += len(event) == 5 and (event[2] or event[3])
+    return h.hexdigest(), int(ends)
+
+
+def rollout_values(case):
+    """Numbers of the seeded rollout of ``case``: episode ends, total and first-episode return,
+    and the tip position [m] and first observation entries after the last step."""
+    ends, total, first = 0, 0.0, None
+    for event in _rollout(case):
+        if len(event) == 2:
+            continue
+        obs, reward, terminated, truncated, info = event
+        total += float(reward)
         if terminated or truncated:
             ends += 1
-            obs, info = env.reset()
-            _feed(h, obs)
-            _feed(h, info)
-    env.close()
-    return h.hexdigest(), ends
+            first = total if first is None else first
+    return {
+        "ends": ends,
+        "return": total,
+        "first_return": total if first is None else first,
+        "tip": [float(v) for v in info["tip_position"]],
+        "obs": [float(v) for v in obs[:4]],
+    }
 
 
 # A model of this file's own, independent of the project's builder: its fingerprint identifies the
@@ -240,6 +295,15 @@ def test_reach_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform)
     assert rollout_digest(case) == tuple(DIGESTS[case])
 
 
+@pytest.mark.parametrize("case", sorted({**CASES, **REACH_CASES}))
+def test_rollout_gives_the_recorded_numbers_on_any_platform(case):
+    got, want = rollout_values(case), VALUES[case]
+    assert set(got) == set(want)
+    assert got["ends"] == want["ends"]
+    for key in ("return", "first_return", "tip", "obs"):
+        np.testing.assert_allclose(got[key], want[key], rtol=RTOL, atol=ATOL, err_msg=f"{case}: {key}")
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(SLOW_CASES))
 def test_long_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
@@ -257,4 +321,8 @@ if __name__ == "__main__":  # print the constants to record (run with the tree t
     print("DIGESTS = {")
     for c in {**CASES, **SLOW_CASES}:
         print(f"    {c!r}: {rollout_digest(c)!r},")
+    print("}")
+    print("VALUES = {")
+    for c in sorted({**CASES, **REACH_CASES}):
+        print(f"    {c!r}: {rollout_values(c)!r},")
     print("}")
