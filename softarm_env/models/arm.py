@@ -84,6 +84,7 @@ import mujoco
 import numpy as np
 
 from .builder import build_spec
+from .ideal_sleeve import IdealSleeve
 from .params import ArmParams
 
 __all__ = ["ArmModel", "SimulationDiverged", "exit_profile"]
@@ -212,6 +213,19 @@ class ArmModel:
         self._configurational_force = 0.0
         self._tip_mass = float(m.body_subtreemass[self._tip_body])
         self._init_channel_window()
+        self._sleeve = None
+        if self.layout["sleeve"] == "ideal":
+            self._sleeve = IdealSleeve(
+                m,
+                self.data,
+                n_segments=self.layout["n_points"] - 1,
+                h=self.element_length,
+                rod_length=self.layout["rod_length"],
+                bending_stiffness=params.bending_stiffness,
+                rayleigh_mass=params.damping.rayleigh_mass,
+                rayleigh_stiffness=params.damping.rayleigh_stiffness,
+                slide_joint=jid("sleeve_slide"),
+            )
 
         # Mass-proportional Rayleigh damping, A m, on the translational dofs of rod vertices and tip.
         a_ray = self.layout["rayleigh_mass"]
@@ -248,6 +262,8 @@ class ArmModel:
             d.ctrl[self._feed_act] = ell if self.feed_control == "position" else 0.0
         if self._has_channel:
             self._update_channel()
+        if self._sleeve is not None:
+            self._sleeve.update()
         self._update_tip_damper(ell)
         mujoco.mj_forward(m, d)
 
@@ -263,6 +279,15 @@ class ArmModel:
             mujoco.mj_step(m, d, nstep=n)
             return
         step = mujoco.mj_step
+        if self._sleeve is not None:
+            damper = self._tip_ratio > 0.0
+            update = self._sleeve.update
+            for _ in range(n):
+                if damper:
+                    self._update_tip_damper(self._qpos[self._slide_qadr])
+                update()
+                step(m, d)
+            return
         if not self._has_channel:
             if self._tip_ratio > 0.0:
                 for _ in range(n):
@@ -409,14 +434,19 @@ class ArmModel:
 
     def exit_moment(self):
         """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes)."""
+        if self._sleeve is not None:
+            return self._sleeve.exit_moment
         return self._exit_moment if self._has_channel else self.clamp_moment()
 
     def configurational_force(self):
         """Outward axial force M_e^2 / (2B) [N] of the sleeve exit in the last step (sleeve modes).
 
         Applied to the slide when ``apply_configurational_force`` (slide="free"); in slide="feed"
-        it is only subtracted in ``feed_force()`` (see ``_update_channel``).
+        it is only subtracted in ``feed_force()`` (see ``_update_channel``). With the ideal sleeve
+        of the chain rod it is the exit element's force, always applied (``ideal_sleeve``).
         """
+        if self._sleeve is not None:
+            return self._sleeve.force
         return self._configurational_force
 
     def _update_tip_damper(self, ell=None):
@@ -476,6 +506,8 @@ class ArmModel:
                 self._update_tip_damper(self._qpos[self._slide_qadr])
             if self._has_channel:
                 self._update_channel_springs()
+            if self._sleeve is not None:
+                self._sleeve.update()
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -561,7 +593,9 @@ class ArmModel:
         if self.slide_mode != "feed":
             return 0.0
         f = self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr)
-        return f if self.apply_configurational_force else f - self._configurational_force
+        if self._sleeve is not None or self.apply_configurational_force:
+            return f
+        return f - self._configurational_force
 
     def rod_shape(self):
         """(n, 2) positions [m] of the free rod vertices from the clamp side to the end."""

@@ -35,12 +35,14 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
-from .backends import mujoco_major, resolve_backend, resolve_elements
+from .backends import resolve_backend, resolve_elements
+from .chain import add_chain
 from .params import ArmParams
 
-__all__ = ["SLIDE_MODES", "CONTROL_MODES", "asset_text", "build_spec"]
+__all__ = ["SLIDE_MODES", "SLEEVES", "CONTROL_MODES", "asset_text", "build_spec"]
 
 SLIDE_MODES = ("locked", "feed", "free")
+SLEEVES = (None, "ideal")
 CONTROL_MODES = ("position", "velocity")
 
 _REPO_ASSETS = pathlib.Path(__file__).resolve().parents[2] / "assets"
@@ -128,14 +130,18 @@ def build_spec(
     clamp_torque_limit=None,
     feed_force_limit=None,
     channel_clearance=None,
+    sleeve=None,
 ):
     """Assemble the arm as a ``mujoco.MjSpec`` (not compiled) and return (spec, layout).
 
     Parameters
     ----------
     params : ArmParams. ``params.length`` is the initial outer (bending) length l.
-    backend : "auto" | "flex" | "cable".
+    backend : "auto" (= "chain") | "chain" | "flex" | "cable" | None (the -v0 rod, see backends).
     n_elements : bending elements over l (default per backend, see backends.DEFAULT_ELEMENTS).
+    sleeve : the sleeve of slide="feed" / "free". None: the backend's own ("ideal" for chain, the
+        transverse-spring channel for flex); "ideal": the frictionless ideal sleeve of
+        ``ideal_sleeve`` (chain only).
     slide : "locked" (Part I clamp), "feed" (feed motor on the slide), "free" (frictionless sleeve).
     clamp_control, feed_control : "position" or "velocity" servo.
     rod_weight : include the rod's own weight (False matches the analysis).
@@ -160,7 +166,10 @@ def build_spec(
     if backend == "cable" and slide != "locked":
         # The sleeve channel acts on the translational dofs of the flex vertices; the cable's
         # ball-jointed bodies have none.
-        raise ValueError(f"slide={slide!r} needs backend 'flex' (MuJoCo >= 4); the cable backend supports slide='locked'")
+        raise ValueError(
+            f"slide={slide!r} needs backend 'chain' or 'flex'; the cable backend supports slide='locked'"
+        )
+    sleeve = _resolve_sleeve(sleeve, backend, slide)
     for name, mode in (("clamp_control", clamp_control), ("feed_control", feed_control)):
         if mode not in CONTROL_MODES:
             raise ValueError(f"{name} must be one of {CONTROL_MODES}, got {mode!r}")
@@ -168,9 +177,11 @@ def build_spec(
         raise ValueError(f"timestep must be > 0 [s], got {timestep!r}")
 
     ell = params.length
-    h = ell / (n + 0.5)
+    # chain: hinge 0 at the clamp point, l = N h (chain.py); flex/cable: clamp point at the midpoint
+    # of the clamped root edge, l = (N + 1/2) h (module docstring).
+    h = ell / n if backend == "chain" else ell / (n + 0.5)
     if slide == "locked":
-        total = ell + 0.5 * h
+        total = ell if backend == "chain" else ell + 0.5 * h
     else:
         total = 2.0 * ell if rod_length is None else float(rod_length)
         if not total > ell + h:
@@ -195,7 +206,9 @@ def build_spec(
     # box-section contacts of MuJoCo 4 couple into the light per-edge twist dofs (tiny effective
     # mass, so very soft rows) and let the rod sink through the walls under the exit moment.
     collide = False
-    if backend == "flex":
+    if backend == "chain":
+        vertex_bodies = last_body = None  # added through MjSpec below
+    elif backend == "flex":
         carriage.append(_flex_rod_element(params, n_points, h, rod_mass_total, collide))
         vertex_bodies = [f"rod_{i}" for i in range(2, n_points)]
         last_body = vertex_bodies[-1]
@@ -213,6 +226,21 @@ def build_spec(
             eq.name = "rod_edges"
     spec.option.timestep = float(timestep)
     spec.option.gravity = [0.0, -params.gravity, 0.0]
+    if backend == "chain":
+        segments, last_body = add_chain(
+            spec.body("carriage"),
+            n_segments=n_points - 1,
+            h=h,
+            outer_length=ell,
+            bending_stiffness=params.bending_stiffness,
+            lin_density=lin_density,
+            width=params.width,
+            thickness=params.thickness,
+            rayleigh_mass=params.damping.rayleigh_mass,
+            rayleigh_stiffness=params.damping.rayleigh_stiffness,
+            gravcomp=0.0 if rod_weight else 1.0,
+        )
+        vertex_bodies = segments[1:] + [last_body] if slide == "locked" else segments + [last_body]
 
     # Slide: qpos = outer length. Body at q = ell, carriage root at x = ell - total.
     # Locked (Part I): the slide, its lock and the feed motor are removed, so the rod root is
@@ -248,7 +276,7 @@ def build_spec(
 
     # Rod vertices: own weight off by gravity compensation (the analysis neglects it).
     channel = []
-    for bname in vertex_bodies:
+    for bname in vertex_bodies if backend != "chain" else ():
         b = spec.body(bname)
         b.gravcomp = 0.0 if rod_weight else 1.0
         if backend == "flex" and slide != "locked":
@@ -313,6 +341,7 @@ def build_spec(
         channel_bodies=channel,
         last_body=last_body,
         slide=slide,
+        sleeve=sleeve,
         clamp_control=clamp_control,
         feed_control=feed_control,
         rod_weight=rod_weight,
@@ -321,6 +350,19 @@ def build_spec(
         servo=dict(clamp=(kp_c, kv_c, torque_lim), feed=(kp_f, kv_f, force_lim)),
     )
     return spec, layout
+
+
+def _resolve_sleeve(sleeve, backend, slide):
+    """The sleeve of a sliding model: None for slide='locked' or the flex channel, else "ideal"."""
+    if sleeve not in SLEEVES:
+        raise ValueError(f"sleeve must be one of {SLEEVES}, got {sleeve!r}")
+    if slide == "locked":
+        return None
+    if backend == "chain":
+        return "ideal" if sleeve is None else sleeve
+    if sleeve is not None:
+        raise ValueError(f"sleeve={sleeve!r} needs backend 'chain'; the {backend} rod slides in its own channel (sleeve=None)")
+    return None
 
 
 def _servo_armature(mode, kp, kv, timestep):
