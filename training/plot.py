@@ -6,6 +6,12 @@ Panels: the training episode return (moving average over ``--window`` episodes),
 return of the EvalCallback (mean and spread over its episodes), and the task metric of the
 training episodes (success rate for Reach/Sleeve, landing distance / l for Catapult), each
 against env steps. Several run folders are overlaid (labelled by algo and run name).
+
+    python training/plot.py RUN_SEED0 RUN_SEED1 ... --band --out curves.png
+
+``--band`` treats the runs as training seeds of one configuration instead: the evaluation return
+of the EvalCallback across them, as its interquartile mean with a shaded 95 % bootstrap CI
+(``training.aggregate.iqm_curve``, rliable). :func:`plot_seed_bands` draws several such groups.
 """
 
 from __future__ import annotations
@@ -17,6 +23,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
 
 _METRICS = (("is_success", "success rate (training episodes)"), ("landing_distance", "landing distance / l (training)"))
 
@@ -105,14 +113,56 @@ def plot_runs(runs, out, window=50, title=None):
     return out
 
 
+def eval_curves(runs):
+    """(timesteps, returns (runs, points)): the EvalCallback mean return of each run, on the
+    evaluation steps of the shortest run (the others interpolated onto them)."""
+    logs = [np.load(Path(run) / "evaluations.npz") for run in runs]
+    t = min((d["timesteps"] for d in logs), key=len)
+    return t, np.array([np.interp(t, d["timesteps"], d["results"].mean(axis=1)) for d in logs])
+
+
+def plot_seed_bands(groups, out, reps=2_000, title=None):
+    """One curve per group ({label: [run folders, one per seed]}): the IQM across seeds of the
+    evaluation return with its 95 % CI shaded; written to the PNG ``out``, returns the path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from training.aggregate import iqm_curve
+
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for i, (label, runs) in enumerate(groups.items()):
+        t, curves = eval_curves(runs)
+        iqm, ci = iqm_curve(curves, reps=reps)
+        ax.plot(t, iqm, color=f"C{i}", label=f"{label} ({len(runs)} seeds)")
+        ax.fill_between(t, ci[0], ci[1], color=f"C{i}", alpha=0.25, linewidth=0)
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("evaluation return: IQM over seeds, 95 % CI")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs", nargs="+", help="run folders (training/logs/<algo>/<env id>_<n>)")
     p.add_argument("--out", required=True, help="PNG path")
     p.add_argument("--window", type=int, default=50, help="moving-average window [episodes]")
     p.add_argument("--title", default=None)
+    p.add_argument("--band", action="store_true", help="the runs are seeds of one configuration: IQM and 95 %% CI band")
     args = p.parse_args(argv)
-    print(plot_runs(args.runs, args.out, args.window, args.title))
+    if args.band:
+        print(plot_seed_bands({Path(args.runs[0]).parent.name: args.runs}, args.out, title=args.title))
+    else:
+        print(plot_runs(args.runs, args.out, args.window, args.title))
     return 0
 
 

@@ -174,7 +174,7 @@ def train(args) -> Path:
         "normalize": norm_kwargs,
         "eval_freq": eval_freq,
         "eval_episodes": eval_episodes,
-        "command": " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
+        "command": getattr(args, "command", None) or " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
         "versions": {
             "python": platform.python_version(),

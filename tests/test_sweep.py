@@ -1,0 +1,146 @@
+"""Results with error bars (training/aggregate.py: IQM and 95 % bootstrap CI with rliable) and the Ray
+Tune sweep (training/sweep.py, training/sweep_summary.py): synthetic data with known answers, and a
+tiny two-trial local sweep."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("rliable")
+
+from training.aggregate import aggregate_evaluations, iqm_curve, iqm_interval, seed_metrics  # noqa: E402
+
+REPS = 2_000
+
+
+def test_iqm_is_the_interquartile_mean_not_the_mean():
+    # 5 seeds: the 25 % trimmed mean drops one value at each end: mean(2, 3, 4) = 3 (the mean is 22)
+    iqm, (lo, hi) = iqm_interval([1.0, 2.0, 3.0, 4.0, 100.0], reps=REPS)
+    assert iqm == pytest.approx(3.0)
+    assert 1.0 <= lo <= iqm <= hi <= 100.0 and lo < hi
+    # 8 seeds 0..7: two dropped at each end, mean(2..5) = 3.5
+    assert iqm_interval(np.arange(8.0), reps=REPS)[0] == pytest.approx(3.5)
+    # identical seeds: no spread
+    iqm, ci = iqm_interval([2.5] * 4, reps=REPS)
+    assert iqm == pytest.approx(2.5) and ci == pytest.approx([2.5, 2.5])
+
+
+def test_ci_is_the_bootstrap_interval_of_the_iqm():
+    rng = np.random.default_rng(0)
+    x = rng.normal(5.0, 1.0, size=40)
+    iqm, (lo, hi) = iqm_interval(x, reps=REPS)
+    # the CI brackets the true centre and has about the width of the IQM's sampling spread
+    assert lo < 5.0 < hi
+    boot = [np.mean(np.sort(rng.choice(x, x.size))[10:30]) for _ in range(REPS)]
+    assert hi - lo == pytest.approx(np.percentile(boot, 97.5) - np.percentile(boot, 2.5), rel=0.25)
+
+
+def test_iqm_curve_per_point():
+    curves = np.array([[0.0, 1.0, 2.0], [1.0, 2.0, 3.0], [2.0, 3.0, 4.0], [3.0, 4.0, 50.0]])
+    iqm, ci = iqm_curve(curves, reps=REPS)
+    assert iqm == pytest.approx([1.5, 2.5, 3.5])  # 4 runs: the middle two at each point
+    assert ci.shape == (2, 3) and np.all(ci[0] <= iqm) and np.all(iqm <= ci[1])
+
+
+def _eval_json(path, landing, **extra):
+    ev = {"env_id": "SoftArmCatapult-v0", "algo": "sac", "episodes": 100, "mean_return": landing - 0.1,
+          "mean_landing_distance": landing, "baselines": {"elastica_scripted": {"mean_landing_distance": 4.0}}, **extra}
+    path.write_text(json.dumps(ev))
+    return path
+
+
+def test_aggregate_evaluations_keeps_the_shipped_keys(tmp_path):
+    paths = [_eval_json(tmp_path / f"s{i}.json", v) for i, v in enumerate([1.0, 2.0, 3.0, 4.0, 100.0])]
+    out = aggregate_evaluations(paths, shipped=paths[2], reps=REPS)
+    assert out["mean_landing_distance"] == 3.0 and out["baselines"]["elastica_scripted"]["mean_landing_distance"] == 4.0
+    assert [s["mean_landing_distance"] for s in out["seeds"]] == [1.0, 2.0, 3.0, 4.0, 100.0]
+    assert out["aggregate"]["mean_landing_distance"]["iqm"] == pytest.approx(3.0)
+    assert out["aggregate"]["mean_return"]["iqm"] == pytest.approx(2.9)
+    assert len(out["aggregate"]["mean_landing_distance"]["ci95"]) == 2
+    # evaluation modes are metrics of their own
+    m = seed_metrics({"success_rate": 1.0, "optimal_mode": {"success_rate": 0.5, "episodes": 100}, "episodes": 100})
+    assert m == {"success_rate": 1.0, "optimal_mode.success_rate": 0.5}
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"env_id": "SoftArmReach-v0", "success_rate": 1.0}))
+    with pytest.raises(ValueError, match="different envs"):
+        aggregate_evaluations([paths[0], other], reps=REPS)
+
+
+def test_search_space_and_trial_command_line():
+    pytest.importorskip("ray")
+    from training.sweep import param_space, train_argv
+
+    spec = {"env": "SoftArmReach-v0", "algo": "sac", "timesteps": 300, "train": {"eval_freq": 100},
+            "evaluation": {}, "space": {"seed": {"grid": [0, 1]}, "env_kwargs": {"target_mode": "optimal"},
+                                        "hyperparams": {"learning_rate": {"loguniform": [1e-4, 1e-3]}, "policy_kwargs": {"net_arch": [16]}}}}
+    space = param_space(spec)
+    assert space["seed"] == {"grid_search": [0, 1]}
+    assert type(space["hyperparams"]["learning_rate"]).__name__ == "Float"
+    assert space["hyperparams"]["policy_kwargs"] == {"net_arch": [16]}
+    config = {**space, "seed": 1, "hyperparams": {"learning_rate": 3e-4, "policy_kwargs": {"net_arch": [16]}}}
+    from training.train import build_parser
+
+    args = build_parser().parse_args(train_argv(config, "/tmp/x"))
+    assert (args.seed, args.timesteps, args.eval_freq) == (1, 300, 100)
+    from training.common import parse_key_values
+
+    assert parse_key_values(args.env_kwargs, "e") == {"target_mode": "optimal"}
+    assert parse_key_values(args.hyperparams, "h") == {"learning_rate": 3e-4, "policy_kwargs": {"net_arch": [16]}}
+
+
+TINY_SWEEP = {
+    "name": "tiny",
+    "env": "SoftArmCatapult-v0",
+    "algo": "ppo",
+    "timesteps": 256,
+    "search": "grid",
+    "metric": "mean_landing_distance",
+    "mode": "max",
+    "train": {"eval_freq": 128, "eval_episodes": 1},
+    "evaluation": {"episodes": 2, "baselines": False},
+    "space": {
+        "seed": {"grid": [0, 1]},
+        "hyperparams": {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": {"net_arch": [16, 16]}},
+    },
+}
+
+
+def test_tiny_local_sweep_and_its_summary(tmp_path):
+    pytest.importorskip("ray")
+    pytest.importorskip("stable_baselines3")
+    from training.sweep import load_spec, run_sweep
+
+    spec_path = tmp_path / "tiny.yml"
+    spec_path.write_text(yaml.safe_dump(TINY_SWEEP))
+    spec = load_spec(spec_path)
+    folder = run_sweep(spec, storage=tmp_path / "sweeps", num_cpus=2)
+    assert folder == (tmp_path / "sweeps" / "tiny").resolve()
+    summary = json.loads((folder / "summary.json").read_text())
+    assert len(summary["groups"]) == 1
+    group = summary["groups"][0]
+    assert group["seeds"] == [0, 1] and group["label"] == "SoftArmCatapult-v0 ppo"
+    per_seed = []
+    for run in map(__import__("pathlib").Path, group["runs"]):
+        for name in ("model.zip", "config.yml", "evaluations.npz", "eval.json"):
+            assert (run / name).is_file(), name
+        ev = json.loads((run / "eval.json").read_text())
+        assert ev["episodes"] == 2
+        per_seed.append(ev["mean_landing_distance"])
+        assert yaml.safe_load((run / "config.yml").read_text())["timesteps"] == 256
+    agg = group["aggregate"]["mean_landing_distance"]
+    assert agg["iqm"] == pytest.approx(np.mean(per_seed))  # 2 seeds: nothing is trimmed
+    assert min(per_seed) - 1e-9 <= agg["ci95"][0] <= agg["ci95"][1] <= max(per_seed) + 1e-9
+    grouped = json.loads((folder / "groups" / "0" / "eval.json").read_text())
+    assert grouped["env_id"] == "SoftArmCatapult-v0" and len(grouped["seeds"]) == 2
+    assert "| SoftArmCatapult-v0 ppo | mean_landing_distance |" in (folder / "summary.md").read_text()
+    assert (folder / "curves.png").stat().st_size > 0
+    # the same command again restores the finished sweep instead of training anew
+    mtime = (folder / "summary.json").stat().st_mtime_ns
+    models = sorted(p.stat().st_mtime_ns for p in folder.glob("*/checkpoint_*/model.zip"))
+    run_sweep(spec, storage=tmp_path / "sweeps", num_cpus=2)
+    assert sorted(p.stat().st_mtime_ns for p in folder.glob("*/checkpoint_*/model.zip")) == models
+    assert (folder / "summary.json").stat().st_mtime_ns >= mtime
