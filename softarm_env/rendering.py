@@ -1,4 +1,4 @@
-"""Pick MuJoCo's OpenGL backend for offscreen rendering before mujoco is imported.
+"""Pick MuJoCo's OpenGL backend for offscreen rendering before mujoco is imported; check for a display.
 
 MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported, so the choice has to be made
 by ``import softarm_env``. With a display the default (GLFW) is kept; headless, EGL is used where a
@@ -43,3 +43,34 @@ def configure_gl_backend() -> str | None:
         # PyOpenGL must agree with MuJoCo or its context calls fail.
         os.environ.setdefault("PYOPENGL_PLATFORM", backend)
     return backend
+
+
+HUMAN_HINT = (
+    "render_mode='human' opens a GLFW window and needs a display. Without one, use "
+    "render_mode='rgb_array' (or 'depth_array'), which renders offscreen through OSMesa "
+    "(MUJOCO_GL=osmesa, CPU) or EGL (MUJOCO_GL=egl, GPU), e.g. with gymnasium.wrappers.RecordVideo."
+)
+
+
+def display_problem() -> str | None:
+    """Why a GLFW window cannot be opened here, or None if it can.
+
+    GLFW's failure is not an exception: Gymnasium's window viewer goes on to query the primary
+    monitor, and GLFW then aborts the whole process (``monitor != NULL``), so this is checked
+    before the viewer is created.
+    """
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return "neither DISPLAY nor WAYLAND_DISPLAY is set"
+    try:
+        import glfw
+    except Exception as err:  # the GLFW shared library itself is missing
+        return f"GLFW could not be loaded ({err})"
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ok = glfw.init()
+    if not ok:
+        why = "; ".join(str(w.message) for w in caught) or "glfw.init() failed"
+        return f"GLFW could not be initialised ({why})"
+    return None

@@ -1,4 +1,4 @@
-"""Tests of the three registered soft-arm environments (issue 5).
+"""Tests of the three registered soft-arm environments.
 
 Default run: ~2-3 min on one core (the first SoftArmSleeve construction computes and caches the
 p_tr table, ~40 s on a fresh machine). The 10,000-step soak is marked slow; a 1,000-step variant
@@ -305,24 +305,3 @@ def test_catapult_prediction_tracks_simulation_in_slow_rotation():
         errs.append(info["verification_error"])
     assert max(errs[50:]) < 0.02  # 12 elements: static tip error < 1 % l at small alpha, plus dynamics
     env.close()
-
-
-@pytest.mark.parametrize("load_ratio", [0.5, 0.999, 1.2, 3.0, 7.8])
-def test_branch_table_matches_fast_path(load_ratio):
-    from softarm_env.elastica.clamp_fast import snap_angle_fast, stable_branch_state
-    from softarm_env.envs.base import BranchTable, branch_prediction
-
-    table = BranchTable(load_ratio)
-    top = float(snap_angle_fast(load_ratio)) if load_ratio > 1 else math.pi
-    alphas = np.concatenate([np.linspace(-top, top, 301), top * (1 - np.geomspace(1e-8, 1e-2, 20))])
-    for a in alphas:
-        st = stable_branch_state(load_ratio, a)
-        x, y, k = table.predict(a)
-        assert k == 0
-        assert math.hypot(x - float(st.x), y - float(st.y)) < 1e-5, a
-    # Branch choice by the simulated tip, in the bistable range after a snap-back (P > Pcr).
-    if load_ratio > 1:
-        a = 0.5 * (2 * math.pi - top + top)  # = pi, both branches exist
-        xm, ym, _ = branch_prediction(load_ratio, a - 2 * math.pi)
-        x, y, k = table.predict(a, (xm, ym))
-        assert k == 1 and math.hypot(x - xm, y - ym) < 1e-5

@@ -1,4 +1,5 @@
-"""branch_prediction's pruned branch selection gives exactly the exhaustive answer (issue 7).
+"""The elastica lookup tables of ``softarm_env.elastica.tables``; branch_prediction's pruned branch
+selection gives exactly the exhaustive answer.
 
 ``branch_prediction`` solves the exact elastica only for a branch that can be the nearest to the
 simulated tip; the others are ruled out by the coarse ``BranchTipGrid`` and its error bound. The
@@ -8,6 +9,8 @@ the first candidate on a tie). The tip must agree bit for bit: shipped agents ar
 """
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -19,7 +22,7 @@ from softarm_env.elastica.clamp_fast import (
     stable_branch_state,
     tabulated_snap_angle,
 )
-from softarm_env.envs.base import BranchTipGrid, branch_prediction, branch_tip_grid
+from softarm_env.elastica.tables import BranchTable, BranchTipGrid, branch_prediction, branch_tip_grid
 
 TWO_PI = 2.0 * math.pi
 
@@ -119,3 +122,29 @@ def test_branch_prediction_matches_exhaustive_oracle(near_bisector):
             tip = None if rng.random() < 0.1 else (float(rng.uniform(-1.2, 1.2)), float(rng.uniform(-1.2, 1.2)))
         assert branch_prediction(r, a, tip, prefer=prefer) == _oracle(r, a, tip, prefer), (r, a, tip, prefer)
         checked += 1
+
+
+@pytest.mark.parametrize("load_ratio", [0.5, 0.999, 1.2, 3.0, 7.8])
+def test_branch_table_matches_fast_path(load_ratio):
+    table = BranchTable(load_ratio)
+    top = float(snap_angle_fast(load_ratio)) if load_ratio > 1 else math.pi
+    alphas = np.concatenate([np.linspace(-top, top, 301), top * (1 - np.geomspace(1e-8, 1e-2, 20))])
+    for a in alphas:
+        st = stable_branch_state(load_ratio, a)
+        x, y, k = table.predict(a)
+        assert k == 0
+        assert math.hypot(x - float(st.x), y - float(st.y)) < 1e-5, a
+    # Branch choice by the simulated tip, in the bistable range after a snap-back (P > Pcr).
+    if load_ratio > 1:
+        a = 0.5 * (2 * math.pi - top + top)  # = pi, both branches exist
+        xm, ym, _ = branch_prediction(load_ratio, a - 2 * math.pi)
+        x, y, k = table.predict(a, (xm, ym))
+        assert k == 1 and math.hypot(x - xm, y - ym) < 1e-5
+
+
+def test_tables_import_neither_mujoco_nor_gymnasium():
+    code = (
+        "import sys; import softarm_env.elastica.tables; "
+        "bad = [m for m in ('mujoco', 'gymnasium') if m in sys.modules]; assert not bad, bad"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

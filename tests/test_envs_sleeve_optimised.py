@@ -1,4 +1,4 @@
-"""The Sleeve's p_tr(alpha) evaluator is bitwise ``exp(CubicSpline(alpha))`` (issue 7).
+"""The Sleeve's p_tr(alpha) evaluator is bitwise ``exp(CubicSpline(alpha))``.
 
 ``transition_load_table`` returns an ``_ExpSpline`` that evaluates the spline's piecewise cubic in
 plain Python (~1 us instead of ~7 us inside ``env.step``); it must reproduce scipy's

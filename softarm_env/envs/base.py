@@ -7,33 +7,33 @@ What lives here, and why it is common:
   return the ``MjModel``/``MjData`` of the MjSpec-built :class:`softarm_env.models.ArmModel` (the
   ``model_path`` handed to ``MujocoEnv`` is the existing ``assets/arm.xml``, only checked for
   existence). The control step is ``frame_skip`` physics steps (an integer multiple, as in
-  dm_control); ``step`` runs bare ``mj_step`` calls and skips ``mj_rnePostConstraint`` (no sensor
-  of the model needs it).
-* Input checks: every constructor argument is validated (``ValueError`` naming it); a NaN/inf
-  action raises ``ValueError``.
+  dm_control); ``step`` calls ``ArmModel.step(frame_skip)``, bare ``mj_step`` calls (plus, in
+  the sleeve modes, the model's own per-step sleeve update), and skips ``mj_rnePostConstraint``
+  (no sensor of the model needs it).
+* Synchronous observations (``synchronous_observation=True``): ``mj_step`` evaluates the sensors
+  (the tip position and velocity) at the state *before* its integration, so after ``step`` they
+  lag the joint positions by one physics step. With the option on, the kinematics and the
+  position and velocity sensors are evaluated again at the final state before anything is read.
+* Input checks: every constructor argument is validated (``ValueError`` naming it, from
+  :mod:`softarm_env.envs.validation`); a NaN/inf action raises ``ValueError``; the keys of
+  ``reset(options=...)`` are checked by each environment.
 * Divergence: a non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings ends the episode with
   ``terminated=True`` and ``info["unstable"] = True``; the returned observation is the last finite
   one, and the next ``reset`` rebuilds the state from scratch (``mj_resetData``), so a vector env
   never crashes.
-* The quasi-static elastica prediction of the clamped rod on the branch it is on
-  (:func:`branch_prediction`), through the exact fast path
-  (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`, the scalar solve of
-  ``stable_branch_state``, ~20-30 us a call), solved only for the branches that can be the
-  nearest (:class:`BranchTipGrid` rules the others out), or from a per-load-ratio table of it
-  (:class:`BranchTable`, ~1 us, error < 1e-5 l) where the load ratio is fixed during an episode
-  (Catapult); :class:`SnapAngleTable` for alpha_s(P/Pcr) inside step.
-* :func:`set_tip_mass`: the tip mass changed in place for domain randomisation (a stop-gap
-  until ``ArmModel`` offers it).
-* The control step: ``step`` calls ``ArmModel.step(frame_skip)``, which runs bare ``mj_step``
-  calls (plus, in the sleeve modes, the model's own per-step channel update).
-* Rendering: ``rgb_array`` offscreen through the backend ``import softarm_env`` chose (OSMesa
-  headless, EGL with a GPU); a failure to create a GL context raises a ``RuntimeError`` saying
-  which system package to install. ``human`` opens MuJoCo's viewer.
+* Rendering: the keyword arguments of Gymnasium's ``MujocoEnv`` (``camera_id``, ``camera_name``,
+  ``default_camera_config``, ``max_geom``, ``visual_options``) with their meanings there;
+  ``rgb_array``, ``depth_array`` and, where the installed Gymnasium has it, ``rgbd_tuple``
+  offscreen through the backend ``import softarm_env`` chose (OSMesa headless, EGL with a GPU); a
+  failure to create a GL context raises a ``RuntimeError`` saying which system package to
+  install. ``human`` opens MuJoCo's viewer, and without a display the constructor raises a
+  ``RuntimeError`` naming the offscreen modes (GLFW would abort the process).
+
+The elastica lookup tables the envs evaluate in ``step`` are in :mod:`softarm_env.elastica.tables`.
 """
 
 from __future__ import annotations
 
-import functools
 import importlib.resources
 import math
 import pathlib
@@ -43,35 +43,34 @@ import numpy as np
 from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 
-from ..elastica.clamp_fast import (
-    MAX_LOAD_RATIO,
-    primary_tip_or_none,
-    snap_angle_fast,
-    stable_branch_state,
-    tabulated_snap_angle,
-)
-from ..rendering import OSMESA_HINT
+from ..elastica.clamp_fast import snap_angle_fast
+from ..rendering import HUMAN_HINT, OSMESA_HINT, display_problem
+from .validation import check_bool, check_choice, check_int, check_options
 
-__all__ = [
-    "SoftArmEnv",
-    "branch_prediction",
-    "ballistic_landing",
-    "SnapAngleTable",
-    "BranchTable",
-    "branch_table",
-    "BranchTipGrid",
-    "branch_tip_grid",
-    "set_tip_mass",
-    "check_number",
-    "check_int",
-    "check_range",
-    "check_choice",
-    "check_bool",
-    "TWO_PI",
-]
+__all__ = ["SoftArmEnv", "RENDER_MODES", "BASE_KWARGS", "MIN_RENDER_SIZE", "MAX_RENDER_SIZE", "arm_kwargs"]
 
-TWO_PI = 2.0 * math.pi
-RENDER_MODES = ("human", "rgb_array", "depth_array")
+#: Render sizes [px] accepted for width and height (below 16 px MuJoCo's font atlas does not fit).
+MIN_RENDER_SIZE, MAX_RENDER_SIZE = 16, 8192
+
+
+def _render_modes():
+    """The render modes of the installed Gymnasium's MuJoCo renderer.
+
+    ``rgbd_tuple`` came with Gymnasium 1.1; its own v5 environments declare it where the renderer
+    has it, so their metadata is the feature test.
+    """
+    modes = ["human", "rgb_array", "depth_array"]
+    try:
+        from gymnasium.envs.mujoco.hopper_v5 import HopperEnv
+
+        if "rgbd_tuple" in HopperEnv.metadata.get("render_modes", ()):
+            modes.append("rgbd_tuple")
+    except Exception:  # a Gymnasium without the v5 envs: the three modes every version has
+        pass
+    return tuple(modes)
+
+
+RENDER_MODES = _render_modes()
 
 
 def _arm_xml_path() -> str:
@@ -85,336 +84,46 @@ def _arm_xml_path() -> str:
     return str(pathlib.Path(__file__).resolve().parents[2] / "assets" / "arm.xml")
 
 
-# ------------------------------------------------------------------------------------------------
-# Argument validation (ValueError naming the parameter and its valid range)
-def check_number(name, value, low=None, high=None, *, low_open=False, high_open=False):
-    """A finite real number in the given range, as float."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    lo = "-inf" if low is None else repr(low)
-    hi = "inf" if high is None else repr(high)
-    rng = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high_open or high is None else ']'}"
-    bad = not math.isfinite(v)
-    bad |= low is not None and (v < low or (low_open and v == low))
-    bad |= high is not None and (v > high or (high_open and v == high))
-    if bad:
-        raise ValueError(f"{name} must be a finite number in {rng}, got {value!r}")
-    return v
+def _check_camera_config(value):
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise ValueError(f"default_camera_config must be a dict of mujoco.MjvCamera attributes or None, got {value!r}")
+    cam = mujoco.MjvCamera()
+    for key in value:
+        if not isinstance(key, str) or key.startswith("_") or not hasattr(cam, key):
+            names = sorted(k for k in dir(cam) if not k.startswith("_"))
+            raise ValueError(f"default_camera_config keys must be mujoco.MjvCamera attributes {names}, got {key!r}")
+    return dict(value)
 
 
-def check_int(name, value, low=None, high=None):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if (low is not None and value < low) or (high is not None and value > high):
-        raise ValueError(f"{name} must be an integer in [{low}, {high if high is not None else 'inf'}], got {value!r}")
-    return int(value)
+def _check_visual_options(value):
+    if value is None:
+        return {}
+    n = int(mujoco.mjtVisFlag.mjNVISFLAG)
+    if not isinstance(value, dict):
+        raise ValueError(f"visual_options must be a dict {{mjtVisFlag: bool}} or None, got {value!r}")
+    for flag, on in value.items():
+        if isinstance(flag, bool) or not isinstance(flag, (int, np.integer)) or not 0 <= int(flag) < n:
+            raise ValueError(f"visual_options keys must be mujoco.mjtVisFlag values in [0, {n - 1}], got {flag!r}")
+        check_bool(f"visual_options[{int(flag)}]", on)
+    return dict(value)
 
 
-def check_range(name, value, low=None, high=None, *, allow_equal=True):
-    """A (lo, hi) pair of finite numbers with low <= lo <= hi <= high, as a tuple of floats."""
-    try:
-        lo, hi = value
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
-    lo = check_number(f"{name}[0]", lo, low, high)
-    hi = check_number(f"{name}[1]", hi, low, high)
-    if hi < lo or (not allow_equal and hi == lo):
-        raise ValueError(f"{name} must satisfy low {'<=' if allow_equal else '<'} high, got {value!r}")
-    return (lo, hi)
-
-
-def check_choice(name, value, choices):
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
-    return value
-
-
-def check_bool(name, value):
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
-
-
-# ------------------------------------------------------------------------------------------------
-# Analytical helpers used inside step
-def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
-    r"""Quasi-static tip (x/l, y/l) of the clamped elastica at clamp angle alpha, on the branch the rod is on.
-
-    For P <= Pcr there is one stable branch for every alpha. For P > Pcr the stable branches are
-    the primary one (through alpha = 0) shifted by 2 pi k, branch k existing for
-    |alpha - 2 pi k| <= alpha_s (thesis ch. 4; a shift by 2 pi is the same configuration with
-    psi_l -> psi_l + 2 pi, so branch k at alpha is the primary branch at alpha - 2 pi k). Where two
-    branches exist (bistability, e.g. alpha in [2 pi - alpha_s, alpha_s] after a snap-back) the
-    branch the rod is on is the one whose tip is nearest the simulated tip ``tip_xy_over_l``.
-    Without a simulated tip, branch 0 is returned where it exists.
-    ``prefer`` (the branch of the previous step) is accepted without looking at the others when
-    its tip lies within ``accept`` (in l) of the simulated tip: the two coexisting tips are then
-    far apart, and this halves the cost inside step.
-
-    Returns (x, y, k): tip / l and the branch index k (0 = the branch through alpha = 0).
-    Each candidate that can win costs one exact closed-form solve
-    (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`, the scalar path of
-    ``stable_branch_state``); a branch that does not exist at alpha is skipped. A candidate whose
-    tip is provably farther from the simulated tip than one already solved, by the coarse table
-    :class:`BranchTipGrid` and its error bound, is not solved: the result is the same as solving
-    every candidate (tests/test_envs_branch_tables.py), at about half the cost where the preferred
-    branch is not accepted (the sleeve).
-    """
-    r = float(load_ratio)
-    a = float(alpha)
-    if r <= 1.0:
-        x, y = primary_tip_or_none(r, a)
-        return x, y, 0
-
-    def primary(ak):
-        if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
-            return None
-        return primary_tip_or_none(r, ak)
-
-    use_grid = tip_xy_over_l is not None and BranchTipGrid.MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO
-    bound = (lambda ak: branch_tip_grid().tip(r, ak)) if use_grid else None  # built on first need
-    return _select_branch(a, primary, tip_xy_over_l, prefer, accept, bound, BranchTipGrid.ERROR_BOUND)
-
-
-def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept, approx=None, approx_error=0.0):
-    """Pick the branch k (primary branch shifted by 2 pi k) the rod is on; see branch_prediction.
-
-    ``primary(alpha - 2 pi k)`` returns the tip (x, y) / l of branch k, or None where it does not
-    exist. ``approx(alpha - 2 pi k)``, if given, returns that tip to within ``approx_error`` (in l),
-    or None only where the branch certainly does not exist; a candidate whose approximate distance
-    minus ``approx_error`` exceeds the best exact distance so far cannot be the nearest and is not
-    solved. Returns (x, y, k), or None if no candidate branch exists.
-    """
-    best = None
-    if tip_xy_over_l is not None:
-        tx, ty = float(tip_xy_over_l[0]), float(tip_xy_over_l[1])
-        if prefer is not None:
-            # The preferred branch first, before the candidate list is built: the common case
-            # inside step, where the rod stays on its branch.
-            tip = primary(alpha - TWO_PI * prefer)
-            if tip is not None:
-                x, y = tip
-                d = (x - tx) ** 2 + (y - ty) ** 2
-                if d < accept * accept:
-                    return x, y, prefer
-                best = (d, x, y, prefer)
-    elif prefer is None:
-        prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
-    k0 = math.floor(alpha / TWO_PI + 0.5)
-    cands = (k0, k0 - 1, k0 + 1) if alpha - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
-    if prefer is not None:
-        others = tuple(k for k in cands if k != prefer)
-        cands = others if tip_xy_over_l is not None else (prefer,) + others  # with a tip: tried above
-    for k in cands:
-        ak = alpha - TWO_PI * k
-        if approx is not None and best is not None:
-            guess = approx(ak)
-            if guess is None:
-                continue
-            lower = math.sqrt((guess[0] - tx) ** 2 + (guess[1] - ty) ** 2) - approx_error
-            if lower > 0.0 and lower * lower > best[0]:
-                continue  # provably farther than the best candidate solved so far
-        tip = primary(ak)
-        if tip is None:
-            continue
-        x, y = tip
-        if tip_xy_over_l is None:
-            return x, y, k
-        d = (x - tx) ** 2 + (y - ty) ** 2
-        if best is None or d < best[0]:
-            best = (d, x, y, k)
-    return None if best is None else best[1:]
-
-
-class BranchTipGrid:
-    r"""Coarse table of the primary-branch tip over (P/Pcr > 1, alpha), to rule out branches quickly.
-
-    Not an elastica result: :func:`branch_prediction` uses it only to skip the exact solve of a
-    branch that is provably not the nearest one, with the bound ``ERROR_BOUND`` (in l) on the
-    table's error, for P/Pcr in [``MIN_LOAD_RATIO``, 25]. Rows rho = sqrt(sigma / sigma_max),
-    sigma = sqrt(P/Pcr - 1) in [sqrt(1e-3), sqrt(24)] (129, uniform in rho: the branch changes
-    fastest near Pcr), columns
-    c = 1 - sqrt(1 - |alpha|/alpha_s) (129, uniform; the tip has a square-root singularity at the
-    fold alpha_s), each row at its own alpha_s; values from one vectorised exact call of
-    ``stable_branch_state`` (~0.3 s, once per process); bilinear interpolation, x odd and y even
-    in alpha, with alpha_s of the query from the fast path's table
-    (:func:`softarm_env.elastica.clamp_fast.tabulated_snap_angle`), so that it says "no branch"
-    exactly where the fast path does. The largest error found on random points is given in
-    tests/test_envs_branch_tables.py; ``ERROR_BOUND`` is several times that.
-    """
-
-    ERROR_BOUND = 0.01
-    #: Below this load ratio the table is not used (the branch changes fastest near Pcr).
-    MIN_LOAD_RATIO = 1.001
-    _ROWS, _COLS = 129, 129
-
-    def __init__(self):
-        self._smax = math.sqrt(MAX_LOAD_RATIO - 1.0)
-        self._rho0 = math.sqrt(math.sqrt(self.MIN_LOAD_RATIO - 1.0) / self._smax)
-        rho = np.linspace(self._rho0, 1.0, self._ROWS)
-        r = 1.0 + (self._smax * rho**2) ** 2
-        self._row_scale = (self._ROWS - 1) / (1.0 - self._rho0)
-        alpha_s = np.asarray(snap_angle_fast(r), float)
-        c = np.linspace(0.0, 1.0, self._COLS)
-        a = alpha_s[:, None] * (1.0 - (1.0 - c[None, :]) ** 2)
-        st = stable_branch_state(np.broadcast_to(r[:, None], a.shape), np.minimum(a, alpha_s[:, None]))
-        self._x = st.x.tolist()
-        self._y = st.y.tolist()
-
-    def tip(self, load_ratio, alpha):
-        """Approximate (x, y) / l on the primary branch at P/Pcr in [MIN_LOAD_RATIO, 25], or None past the fold (no branch)."""
-        a_s = tabulated_snap_angle(load_ratio)
-        u = abs(alpha) / a_s
-        if abs(alpha) > a_s + 1e-6:  # the fast path's own first test: no branch
-            return None
-        rho = math.sqrt(math.sqrt(load_ratio - 1.0) / self._smax)
-        pos = min(max(rho - self._rho0, 0.0) * self._row_scale, self._ROWS - 1.000001)
-        i = int(pos)
-        f = pos - i
-        cpos = (1.0 - math.sqrt(max(1.0 - u, 0.0))) * (self._COLS - 1)
-        j = min(int(cpos), self._COLS - 2)
-        g = cpos - j
-        x0, x1, y0, y1 = self._x[i], self._x[i + 1], self._y[i], self._y[i + 1]
-        x = (1.0 - f) * (x0[j] + g * (x0[j + 1] - x0[j])) + f * (x1[j] + g * (x1[j + 1] - x1[j]))
-        y = (1.0 - f) * (y0[j] + g * (y0[j + 1] - y0[j])) + f * (y1[j] + g * (y1[j + 1] - y1[j]))
-        return (-x if alpha < 0.0 else x), y
-
-
-@functools.lru_cache(maxsize=None)
-def branch_tip_grid():
-    """The process-wide :class:`BranchTipGrid` (built on first use)."""
-    return BranchTipGrid()
-
-
-def set_tip_mass(arm, mass):
-    """Change the tip mass of a compiled ArmModel in place (domain randomisation without recompiling).
-
-    Stop-gap until ``ArmModel`` offers it: scales the tip body's mass and inertia, and updates
-    what ArmModel derived from the mass (``params.tip_mass``, the cached ``_tip_mass`` used for the
-    configurational force, and the mass-proportional tip damping A m).
-    """
-    m = arm.model
-    body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
-    old = float(m.body_mass[body])
-    mass = float(mass)
-    m.body_mass[body] = mass
-    m.body_inertia[body] *= mass / old
-    arm.params = arm.params.replace(tip_mass=mass)
-    if hasattr(arm, "_tip_mass"):
-        arm._tip_mass = mass
-    if hasattr(arm, "_tip_base_damping"):
-        arm._tip_base_damping = arm.params.damping.rayleigh_mass * mass
-
-
-class BranchTable:
-    r"""Quasi-static tip of the clamped elastica at one load ratio, tabulated over the clamp angle.
-
-    Built once per load ratio (one vectorised call of the fast path ``stable_branch_state`` on
-    ``n`` nodes, ~3 ms) and evaluated by linear interpolation in a coordinate in which the tip is
-    smooth: c = 1 - sqrt(1 - |a|/alpha_s) for P > Pcr (the tip has a square-root singularity at
-    the fold) and c = 1 - (1 - |a|/pi)^(1/3) for P <= Pcr (cube root at a = pi when P = Pcr), the
-    same coordinates as the tables of ``clamp_fast``. With n = 2049 the error is below 1e-5 l
-    (checked in tests/test_envs.py); a query costs about a microsecond. Branches: k = 0 is the
-    primary branch, k the primary shifted by 2 pi k (see :func:`branch_prediction`).
-    """
-
-    def __init__(self, load_ratio, n=2049):
-        self.load_ratio = r = float(load_ratio)
-        self.high = r > 1.0
-        self.alpha_s = float(snap_angle_fast(r)) if self.high else math.pi
-        c = np.linspace(0.0, 1.0, n)
-        if self.high:
-            a = self.alpha_s * (1.0 - (1.0 - c) ** 2)
-        else:
-            a = math.pi * (1.0 - (1.0 - c) ** 3)
-        st = stable_branch_state(np.full(n, r), np.minimum(a, self.alpha_s))
-        self._x = st.x.tolist()
-        self._y = st.y.tolist()
-        self._n1 = n - 1
-
-    def _primary(self, a):
-        """Tip (x/l, y/l) on the primary branch at |a| <= alpha_s (P > Pcr) or any a (P <= Pcr)."""
-        if not self.high:
-            a = math.remainder(a, TWO_PI)  # 2 pi periodic branch, reduced to [-pi, pi]
-        sign = -1.0 if a < 0.0 else 1.0
-        u = min(abs(a) / self.alpha_s, 1.0)
-        c = 1.0 - (math.sqrt(1.0 - u) if self.high else (1.0 - u) ** (1.0 / 3.0))
-        pos = c * self._n1
-        i = min(int(pos), self._n1 - 1)
-        f = pos - i
-        x = self._x[i] + f * (self._x[i + 1] - self._x[i])
-        y = self._y[i] + f * (self._y[i + 1] - self._y[i])
-        return sign * x, y
-
-    def predict(self, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
-        """Same contract as :func:`branch_prediction`, from the table."""
-        a = float(alpha)
-        if not self.high:
-            x, y = self._primary(a)
-            return x, y, 0
-        a_s = self.alpha_s
-        found = _select_branch(
-            a, lambda ak: None if abs(ak) > a_s else self._primary(ak), tip_xy_over_l, prefer, accept
-        )
-        if found is None:  # alpha_s is exceeded by rounding only
-            k0 = math.floor(a / TWO_PI + 0.5)
-            x, y = self._primary(math.copysign(a_s, a - TWO_PI * k0))
-            return x, y, k0
-        return found
-
-
-_BRANCH_TABLES: dict = {}
-
-
-def branch_table(load_ratio):
-    """Cached :class:`BranchTable` for ``load_ratio`` (at most 64 kept)."""
-    key = float(load_ratio)
-    t = _BRANCH_TABLES.get(key)
-    if t is None:
-        if len(_BRANCH_TABLES) >= 64:
-            _BRANCH_TABLES.clear()
-        t = _BRANCH_TABLES[key] = BranchTable(key)
-    return t
-
-
-class SnapAngleTable:
-    r"""alpha_s(P/Pcr) [rad] for the observations, interpolated linearly in sigma = sqrt(P/Pcr - 1).
-
-    Built once from the vectorised ``snap_angle_fast`` on 1025 nodes of sigma in
-    [0, sqrt(r_max - 1)]; alpha_s is smooth in sigma (it starts like pi + c sigma), so the linear
-    interpolation error is below 1e-5 rad. A scalar query costs well under a microsecond-scale
-    numpy call. Returns inf for P/Pcr <= 1 (no fold).
-    """
-
-    def __init__(self, r_max=MAX_LOAD_RATIO, n=1025):
-        self._smax = math.sqrt(max(float(r_max), 1.0 + 1e-6) - 1.0)
-        sig = np.linspace(0.0, self._smax, n)
-        vals = np.asarray(snap_angle_fast(1.0 + np.maximum(sig, 1e-9) ** 2), float)
-        vals[0] = math.pi
-        self._vals = vals.tolist()
-        self._scale = (n - 1) / self._smax
-        self._n = n
-
-    def __call__(self, r):
-        if r <= 1.0:
-            return math.inf
-        pos = min(math.sqrt(r - 1.0) * self._scale, self._n - 1.000001)
-        i = int(pos)
-        f = pos - i
-        return self._vals[i] * (1.0 - f) + self._vals[i + 1] * f
-
-
-def ballistic_landing(x, y, vx, vy, ground_y, gravity):
-    r"""Horizontal position [m] where a point mass released at (x, y) with (vx, vy) meets y = ground_y.
-
-    Free flight without drag: y + vy t - g t^2 / 2 = ground_y, the positive root
-    t = (vy + sqrt(vy^2 + 2 g (y - ground_y))) / g, then x + vx t. Needs y >= ground_y (else the
-    time is taken as 0).
-    """
-    h = max(y - ground_y, 0.0)
-    t = (vy + math.sqrt(vy * vy + 2.0 * gravity * h)) / gravity
-    return x + vx * t
+#: Constructor keywords every environment has and hands to :meth:`SoftArmEnv._init_base`: the
+#: control step, MujocoEnv's rendering arguments and the observation timing.
+BASE_KWARGS = (
+    "frame_skip",
+    "render_mode",
+    "width",
+    "height",
+    "camera_name",
+    "camera_id",
+    "default_camera_config",
+    "max_geom",
+    "visual_options",
+    "synchronous_observation",
+)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -423,21 +132,70 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
 
     Subclasses build ``self.arm`` (an ``ArmModel``) before calling :meth:`_init_base`, and implement
     ``_apply_action(action)``, ``_observe()``, ``_task_step(action) -> (reward, terminated,
-    info)``, ``_reset_task() -> None`` and ``_reset_info()``.
+    info)``, ``_reset_task() -> None``, ``_reset_info()`` and, for ``reset(options=...)``,
+    ``_parse_reset_options(options) -> dict`` (the checked values, read by ``_reset_task`` from
+    ``self._reset_options``) with the allowed keys in ``_reset_option_keys``.
     """
 
     metadata = {"render_modes": list(RENDER_MODES)}
+    _reset_option_keys: tuple = ()
 
-    def _init_base(self, *, n_actions, obs_structure, frame_skip, render_mode, width, height, camera_name):
+    def _pickle_kwargs(self, local_vars):
+        """The constructor's keyword arguments (its ``locals()`` on entry), stored for EzPickle."""
+        kwargs = {k: v for k, v in local_vars.items() if k not in ("self", "__class__")}
+        utils.EzPickle.__init__(self, **kwargs)
+        return kwargs
+
+    @staticmethod
+    def _check_rod(kwargs, sleeves=None):
+        """Check the rod keywords (preset, backend, n_elements, timestep and, with ``sleeves``, sleeve)."""
+        from ..models.backends import resolve_backend
+        from ..models.params import PRESETS
+        from .validation import check_elements, check_number
+
+        check_choice("preset", kwargs["preset"], sorted(PRESETS))
+        resolve_backend(kwargs["backend"])
+        check_elements("n_elements", kwargs["n_elements"])
+        check_number("timestep", kwargs["timestep"], 0.0, 0.05, low_open=True)
+        if sleeves is not None:
+            check_choice("sleeve", kwargs["sleeve"], sleeves)
+
+    def _init_base(
+        self,
+        *,
+        n_actions,
+        obs_structure,
+        frame_skip=10,
+        render_mode=None,
+        width=480,
+        height=480,
+        camera_name=None,
+        camera_id=None,
+        default_camera_config=None,
+        max_geom=1000,
+        visual_options=None,
+        synchronous_observation=False,
+    ):
         self.frame_skip = check_int("frame_skip", frame_skip, 1, 10_000)
         if render_mode is not None:
             check_choice("render_mode", render_mode, RENDER_MODES)
-        check_int("width", width, 16, 8192)
-        check_int("height", height, 16, 8192)
+        check_int("width", width, MIN_RENDER_SIZE, MAX_RENDER_SIZE)
+        check_int("height", height, MIN_RENDER_SIZE, MAX_RENDER_SIZE)
         m = self.arm.model
         if camera_name is not None and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, camera_name) < 0:
             names = [m.camera(i).name for i in range(m.ncam)]
             raise ValueError(f"camera_name must be one of {names} or None, got {camera_name!r}")
+        if camera_id is not None:
+            check_int("camera_id", camera_id, -1, m.ncam - 1)
+            camera_name = None  # camera_id wins over the default camera_name (Gymnasium refuses both)
+        default_camera_config = _check_camera_config(default_camera_config)
+        max_geom = check_int("max_geom", max_geom, 1, 1_000_000)
+        visual_options = _check_visual_options(visual_options)
+        self._sync = check_bool("synchronous_observation", synchronous_observation)
+        if render_mode == "human":
+            problem = display_problem()
+            if problem is not None:
+                raise RuntimeError(f"render_mode='human' cannot open a window: {problem}. {HUMAN_HINT}")
         self._n_actions = n_actions
         self._action_shape = (n_actions,)
         self.observation_structure = dict(obs_structure)
@@ -449,6 +207,7 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             i += n
         obs_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
         self._last_obs = np.zeros(n_obs, dtype=np.float32)
+        self._reset_options = {}
         MujocoEnv.__init__(
             self,
             _arm_xml_path(),
@@ -457,7 +216,11 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             render_mode=render_mode,
             width=width,
             height=height,
+            camera_id=camera_id,
             camera_name=camera_name,
+            default_camera_config=default_camera_config,
+            max_geom=max_geom,
+            visual_options=visual_options,
         )
         self.metadata = {"render_modes": list(RENDER_MODES), "render_fps": int(np.round(1.0 / self.dt))}
 
@@ -471,6 +234,15 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
     def _set_action_space(self):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self._n_actions,), dtype=np.float32)
         return self.action_space
+
+    def reset(self, *, seed=None, options=None):
+        """Gymnasium's reset; ``options`` may fix the random start (the keys of the class docstring's Starting State)."""
+        # Checked before anything is reset, so that a bad option leaves the episode as it was.
+        self._reset_options = self._parse_reset_options(check_options(options, self._reset_option_keys))
+        return MujocoEnv.reset(self, seed=seed, options=options)
+
+    def _parse_reset_options(self, options):
+        return {}
 
     def reset_model(self):
         self._reset_task()
@@ -513,10 +285,46 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """
         return self.arm.is_unstable()
 
+    def _advance(self, n):
+        """``n`` physics steps, then (``synchronous_observation``) the readings at the final state."""
+        self.arm.step(n)
+        if self._sync:
+            self._synchronise()
+
+    def _synchronise(self):
+        """Evaluate what the observation and info read at the state ``mj_step`` left behind.
+
+        ``mj_step`` computes positions, sensors and the constraint forces at the state before its
+        integration and then advances qpos and qvel; the kinematics and the position and velocity
+        sensors (the tip position and velocity) are recomputed here from that final qpos and qvel.
+        The servo forces (clamp moment, feed force) are read by ``ArmModel`` from the servo law at
+        qpos, qvel and ctrl, so they are already final. The feed sleeve's transverse-spring
+        channel evaluates its configurational force before the last physics step, for the
+        readings only (it is not applied in slide="feed"): it is evaluated again at the final state.
+
+        That channel's exit force reads the rod end from ``xpos`` before the next physics step,
+        where ``mj_step`` left the kinematics of the state before its integration; ``xpos`` is
+        put back afterwards, so that the dynamics are those of ``synchronous_observation=False``.
+        """
+        m, d = self.model, self.data
+        arm = self.arm
+        channel = getattr(arm, "_has_channel", False) and getattr(arm, "_sleeve", None) is None
+        if channel:
+            xpos = d.xpos.copy()
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_sensorPos(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_sensorVel(m, d)
+        if channel:
+            if arm.slide_mode == "feed":
+                arm._update_exit_force()
+            d.xpos[:] = xpos
+
     def step(self, action):
         a = self._check_action(action)
         self._apply_action(a)
-        self.arm.step(self.frame_skip)
+        self._advance(self.frame_skip)
         if self._diverged():
             # Keep the vector env alive: report, end the episode, and let reset rebuild the state.
             info = self._unstable_info()
@@ -557,6 +365,36 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """alpha_s [rad] for P/Pcr > 1, +inf otherwise (no snap-back)."""
         return float(snap_angle_fast(load_ratio)) if load_ratio > 1.0 else math.inf
 
+    def _set_tip_mass(self, mass):
+        """Change the tip mass [kg] for the next episode (``ArmModel.set_tip_mass``, no recompilation).
 
-def check_load_ratio_value(name, value):
-    return check_number(name, value, 0.0, MAX_LOAD_RATIO, low_open=True)
+        On the frozen rod of the -v0 environments (flex or cable, the transverse-spring sleeve) the
+        model constants of ``mj_setConst`` (the bodies' and dofs' invweight0, which set the
+        constraint softness, and ``stat.meaninertia``, the solver's scale) keep the values of the
+        build-time mass, as when the -v0 rollouts were recorded; recomputing them for the new
+        mass, as ``ArmModel.set_tip_mass`` does, changes every later step.
+        """
+        arm = self.arm
+        if not self._frozen_constants:
+            arm.set_tip_mass(mass)
+            return
+        m = arm.model
+        body = arm._tip_body
+        mass = float(mass)
+        m.body_inertia[body] *= mass / float(m.body_mass[body])
+        m.body_mass[body] = mass
+        arm.params = arm.params.replace(tip_mass=mass)
+        arm._tip_mass = mass
+        arm._tip_base_damping = arm.params.damping.rayleigh_mass * mass
+
+    @property
+    def _frozen_constants(self):
+        return self.arm.backend in ("flex", "cable") and getattr(self.arm, "_sleeve", None) is None
+
+
+def arm_kwargs(backend, n_elements, sleeve):
+    """The rod keywords of ``ArmModel``; ``sleeve`` only when given, so that the -v0 builds are unchanged."""
+    kw = dict(backend=backend, n_elements=n_elements)
+    if sleeve is not None:
+        kw["sleeve"] = sleeve
+    return kw

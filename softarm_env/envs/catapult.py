@@ -7,26 +7,28 @@ from functools import lru_cache
 
 import mujoco
 import numpy as np
-from gymnasium import utils
 
 from ..elastica import energy_difference, energy_release
+from ..elastica._elliptic import TWO_PI
+from ..elastica.tables import ballistic_landing, branch_table
 from ..models import ArmModel, ArmParams, Damping
-from ..models.backends import resolve_backend
-from ..models.params import PRESETS
-from .base import (
-    TWO_PI,
-    SoftArmEnv,
-    ballistic_landing,
-    branch_table,
-    set_tip_mass,
+from .base import BASE_KWARGS, SoftArmEnv, arm_kwargs
+from .validation import (
+    check_bool,
+    check_int,
     check_load_ratio_value,
     check_number,
     check_range,
-    check_choice,
-    check_int,
 )
 
-__all__ = ["SoftArmCatapultEnv"]
+__all__ = ["SoftArmCatapultEnv", "V1_KWARGS"]
+
+#: The keyword arguments of SoftArmCatapult-v1 that are not the -v0 defaults. The shipped agent
+#: was evaluated on the default task (its exploring starts and fast flight are training aids,
+#: training/hyperparams/sac.yml train_env_kwargs); the three shaping weights stay off (in
+#: training they slowed learning down). What v1 changes is the observation: read after the last
+#: physics step.
+V1_KWARGS = dict(synchronous_observation=True)
 
 _ENERGY_TABLE_POINTS = 41
 _MAX_FLIGHT_STEPS = 1000  # control steps (20 s at the defaults): a bound, flights last < 1 s
@@ -134,6 +136,12 @@ class SoftArmCatapultEnv(SoftArmEnv):
     of a throw would; the episode starts from that moving state, with w > 1 sometimes in the
     middle of the snap-back (w = 0, the default, is the task that is evaluated).
 
+    `reset(options=...)` fixes any of these draws (the others are drawn as above):
+    `"clamp_angle"` alpha0 [rad, in [-pi, pi]], `"load_ratio"` P/Pcr (in `load_ratio_range`) and
+    `"wind_up_angle"` [rad, in [0, 1.5 alpha_s)], the angle the motor winds the clamp up through
+    (applied whatever `start_wind_up`). With `reset_noise_scale=0` and "load_ratio" given (or a
+    degenerate `load_ratio_range`), the start is the same for every seed.
+
     ## Episode End
     Termination: the released mass reaches the ground plane (with `fast_flight`, in the step that
     releases it: the flight is simulated inside that step), or the simulation diverges
@@ -145,8 +153,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | Parameter                | Type  | Default            | Unit  | Description |
     |--------------------------|-------|--------------------|-------|-------------|
     | `preset`                 | str   | `"catapult_short"` | -     | physical preset of ``softarm_env.models.PRESETS`` (material, section, length l) |
-    | `backend`                | str   | `"auto"`           | -     | rod backend: "auto", "flex" (MuJoCo 4) or "cable" (MuJoCo 3) |
-    | `n_elements`             | int   | `12`               | -     | bending elements over l (static tip error vs the elastica: 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
+    | `backend`                | str   | `None`             | -     | rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), "chain", "flex" or "cable" |
+    | `n_elements`             | int   | `12`               | -     | bending elements over l, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
     | `load_ratio_range`       | tuple | `(3.0, 3.0)`       | -     | P/Pcr sampled uniformly in this range at each reset, within (0, 25] |
     | `max_clamp_speed`        | float | `2.0`              | rad/s | motor speed limit of the clamp |
     | `release_threshold`      | float | `0.9`              | -     | action[1] above it commands the release |
@@ -155,18 +163,23 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `frame_skip`             | int   | `10`               | -     | physics steps per control step |
     | `timestep`               | float | `0.002`            | s     | physics step |
     | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
-    | `landing_shaping_weight` | float | `0.0`              | -     | weight of the landing-prediction potential |
-    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential |
-    | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential |
+    | `landing_shaping_weight` | float | `0.0`              | -     | weight of the landing-prediction potential (experimental: shaping slowed training down) |
+    | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential (experimental: shaping slowed training down) |
+    | `energy_shaping_weight`  | float | `0.0`              | -     | weight of the stored-energy potential (experimental: shaping slowed training down) |
     | `shaping_gamma`          | float | `0.99`             | -     | discount used in the shaping terms (set it to the agent's) |
     | `ctrl_cost_weight`       | float | `0.001`            | -     | weight of the control cost |
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
     | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1.5) |
     | `fast_flight`            | bool  | `False`            | -     | simulate the whole flight inside the release step (training aid: the landing reward comes with the release decision) |
-    | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array" or "depth_array" |
-    | `width`                  | int   | `480`              | px    | render width |
-    | `height`                 | int   | `480`              | px    | render height |
-    | `camera_name`            | str   | `"side"`           | -     | camera for rgb_array ("side" fixed, "track" follows the mass) |
+    | `synchronous_observation` | bool | `False`            | -     | read the tip position and velocity at the state after the last physics step (False: the sensors of the state before it, as -v0) |
+    | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple" |
+    | `width`                  | int   | `480`              | px    | render width, 16 to 8192 |
+    | `height`                 | int   | `480`              | px    | render height, 16 to 8192 |
+    | `camera_name`            | str   | `"side"`           | -     | camera for rgb_array ("side" fixed, "track" follows the mass, None the free camera of `default_camera_config`) |
+    | `camera_id`              | int   | `None`             | -     | camera index (-1: the free camera); when given it replaces `camera_name` |
+    | `default_camera_config`  | dict  | `None`             | -     | attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in Gymnasium's MujocoEnv |
+    | `max_geom`               | int   | `1000`             | -     | most geoms rendered |
+    | `visual_options`         | dict  | `None`             | -     | ``{mujoco.mjtVisFlag: bool}`` render flags |
 
     ## Version History
     * v0: initial version (flex rod, 12 elements, 2 ms physics step, 20 ms control step). Revised
@@ -174,6 +187,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
       300-step episodes, non-negative shaping potentials frozen in flight and off by default,
       and the training aids `start_wind_up` and `fast_flight`; the clamp servo's armature (its
       saturated force chattered between the limits, `models.builder._servo_armature`).
+    * v1: synchronous observations (the tip is read after the last physics step); the task is
+      v0's, which the shipped agent solved (``V1_KWARGS``). Rod: body chain (backend chain).
     """
 
     _reward_keys = (
@@ -187,8 +202,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     def __init__(
         self,
         preset: str = "catapult_short",
-        backend: str = "auto",
-        n_elements: int = 12,
+        backend: str | None = None,
+        n_elements: int | None = 12,
         load_ratio_range: tuple = (3.0, 3.0),
         max_clamp_speed: float = 2.0,
         release_threshold: float = 0.9,
@@ -205,18 +220,18 @@ class SoftArmCatapultEnv(SoftArmEnv):
         reset_noise_scale: float = 0.05,
         start_wind_up: float = 0.0,
         fast_flight: bool = False,
+        synchronous_observation: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
         camera_name: str | None = "side",
+        camera_id: int | None = None,
+        default_camera_config: dict | None = None,
+        max_geom: int = 1000,
+        visual_options: dict | None = None,
     ):
-        kwargs = dict(locals())
-        kwargs.pop("self")
-        kwargs.pop("__class__", None)
-        utils.EzPickle.__init__(self, **kwargs)
-        check_choice("preset", preset, sorted(PRESETS))
-        resolve_backend(backend)
-        check_int("n_elements", n_elements, 2, 400)
+        kwargs = self._pickle_kwargs(locals())
+        self._check_rod(kwargs)
         lo, hi = check_range("load_ratio_range", load_ratio_range, 0.0, 25.0)
         check_load_ratio_value("load_ratio_range[0]", lo)
         self._load_ratio_range = (lo, hi)
@@ -224,7 +239,6 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._release_threshold = check_number("release_threshold", release_threshold, -1.0, 1.0, high_open=True)
         self._release_hold = check_int("release_hold_steps", release_hold_steps, 1, 1000)
         self._ground_depth = check_number("ground_depth", ground_depth, 1.0, 100.0, low_open=True)
-        check_number("timestep", timestep, 0.0, 0.05, low_open=True)
         self._w_distance = check_number("distance_weight", distance_weight, 0.0)
         self._w_landing = check_number("landing_shaping_weight", landing_shaping_weight, 0.0)
         self._w_snap = check_number("snap_shaping_weight", snap_shaping_weight, 0.0)
@@ -233,15 +247,13 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
         self._noise = check_number("reset_noise_scale", reset_noise_scale, 0.0, math.pi)
         self._wind_up = check_number("start_wind_up", start_wind_up, 0.0, 1.5, high_open=True)
-        if not isinstance(fast_flight, (bool, np.bool_)):
-            raise ValueError(f"fast_flight must be True or False, got {fast_flight!r}")
-        self._fast_flight = bool(fast_flight)
+        self._fast_flight = check_bool("fast_flight", fast_flight)
 
         # The model is built at the middle of the load range; resets change only the tip mass.
         r_mid = 0.5 * (lo + hi)
         params = ArmParams.from_load_ratio(r_mid, preset=preset, damping=Damping.fe_model())
         self.arm = ArmModel(
-            params, backend=backend, n_elements=n_elements, slide="locked", clamp_control="velocity", timestep=timestep
+            params, **arm_kwargs(backend, n_elements, None), slide="locked", clamp_control="velocity", timestep=timestep
         )
         m = self.arm.model
         self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
@@ -276,11 +288,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
                 "landing_prediction": 1,
                 "release_command": 1,
             },
-            frame_skip=frame_skip,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_name=camera_name,
+            **{k: kwargs[k] for k in BASE_KWARGS},
         )
 
     # ------------------------------------------------------------------------------------------
@@ -312,22 +320,46 @@ class SoftArmCatapultEnv(SoftArmEnv):
         return self._release_hold
 
     def _set_load_ratio(self, r):
-        set_tip_mass(self.arm, r * self._pcr / self._g)
+        self._set_tip_mass(r * self._pcr / self._g)
         self._load_ratio = r
         self._table = branch_table(r)
         self._alpha_s = self._table.alpha_s if r > 1.0 else math.inf
 
+    _reset_option_keys = ("clamp_angle", "load_ratio", "wind_up_angle")
+
+    def _parse_reset_options(self, options):
+        out = {}
+        if "clamp_angle" in options:
+            out["clamp_angle"] = check_number("options['clamp_angle']", options["clamp_angle"], -math.pi, math.pi)
+        if "load_ratio" in options:
+            lo, hi = self._load_ratio_range
+            out["load_ratio"] = check_number("options['load_ratio']", options["load_ratio"], lo, hi)
+        if "wind_up_angle" in options:
+            r = out.get("load_ratio", self._load_ratio_range[1])
+            top = 1.5 * self._snap_angle(r) if r > 1.0 else 1.5 * math.pi
+            out["wind_up_angle"] = check_number("options['wind_up_angle']", options["wind_up_angle"], 0.0, top, high_open=True)
+        return out
+
     def _reset_task(self):
         lo, hi = self._load_ratio_range
+        opts = self._reset_options
         # P/Pcr ~ U(lo, hi) (degenerate when lo == hi); alpha0 ~ U(-noise, noise) [rad].
-        r = float(self.np_random.uniform(lo, hi)) if hi > lo else lo
-        alpha0 = float(self.np_random.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0
+        if "load_ratio" in opts:
+            r = opts["load_ratio"]
+        else:
+            r = float(self.np_random.uniform(lo, hi)) if hi > lo else lo
+        if "clamp_angle" in opts:
+            alpha0 = opts["clamp_angle"]
+        else:
+            alpha0 = float(self.np_random.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0
         self._set_load_ratio(r)
         self.arm.reset(alpha=alpha0)
-        if self._wind_up > 0.0 and math.isfinite(self._alpha_s):
+        turn = opts.get("wind_up_angle")
+        if turn is None and self._wind_up > 0.0 and math.isfinite(self._alpha_s):
             turn = float(self.np_random.uniform(0.0, self._wind_up * self._alpha_s))  # U(0, w alpha_s) rad
+        if turn is not None:
             self.arm.set_clamp_target(self._max_speed)
-            self.arm.step(int(round(turn / (self._max_speed * self.arm.timestep))))
+            self._advance(int(round(turn / (self._max_speed * self.arm.timestep))))
         self._released = False
         self._landed = False
         self._release_count = 0
@@ -413,7 +445,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
             if self._landed or not np.all(np.isfinite(self._tip)):
                 return
             self._prev_tip = self._tip
-            self.arm.step(self.frame_skip)
+            self._advance(self.frame_skip)
             self._update_features()
 
     def _task_step(self, a):

@@ -6,33 +6,39 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from gymnasium import utils
 from scipy.interpolate import CubicSpline
 
 from ..elastica import optimal_arm, reaching_arm
 from ..elastica.clamp_fast import stable_branch_state
+from ..elastica.tables import SnapAngleTable, branch_prediction
 from ..models import ArmModel, Damping
-from ..models.backends import resolve_backend
+from ..models.backends import resolve_backend, resolve_elements
 from ..models.params import PRESETS
-from .base import (
-    SnapAngleTable,
-    SoftArmEnv,
-    branch_prediction,
-    check_choice,
-    check_bool,
-    check_int,
-    check_number,
-    check_range,
-)
+from .base import BASE_KWARGS, SoftArmEnv, arm_kwargs
+from .validation import check_bool, check_choice, check_number, check_range
 
-__all__ = ["SoftArmReachEnv", "optimal_arm_table"]
+__all__ = ["SoftArmReachEnv", "optimal_arm_table", "V1_KWARGS", "SLEEVES"]
+
+#: The keyword arguments of SoftArmReach-v1 that are not the -v0 defaults: the task the shipped
+#: agent was trained on (training/hyperparams/sac.yml) with synchronous observations. The
+#: setpoint action mode and the reaching-arm observation are left out: neither helped in training.
+V1_KWARGS = dict(
+    target_mode="mixed",
+    precision_observation=True,
+    optimal_length_tolerance=0.05,
+    optimal_length_observation=True,
+    length_weight=1.0,
+    synchronous_observation=True,
+)
+#: Sleeves of ``ArmModel`` in slide="feed": None is the transverse-spring channel of -v0.
+SLEEVES = (None, "ideal", "rollers")
 
 TARGET_MODES = ("workspace", "optimal", "mixed")
 ACTION_MODES = ("velocity", "setpoint")
 # Clamp setpoints span +-1.25 pi: the optimal arms of eq. (5.9) turn the clamp up to 1.19 pi (phi = 3 pi/4).
 SETPOINT_ANGLE = 1.25 * math.pi
-# Scale of the observed length error when no optimal_length_tolerance is set: issue 6's criterion
-# (final length within 5 % of l*).
+# Scale of the observed length error when no optimal_length_tolerance is set: the task's 5 %
+# criterion (final length within 5 % of l*).
 OPTIMAL_LENGTH_SCALE = 0.05
 _N_OPTIMAL_NODES = 11
 
@@ -129,7 +135,7 @@ class SoftArmReachEnv(SoftArmEnv):
     the env was made with (`set_success_tolerance` does not rescale them), saturating at 1: 1 cm of
     error is 0.024 in target_error (/ L) but 0.5 here. An agent trained on
     the other entries alone stopped 1.5-3 cm from its targets with actions of ~1 % of their range
-    (training/RESULTS.md, session 4).
+    (training/RESULTS.md).
 
     ## Rewards
     reward = reward_distance + reward_shaping + reward_proximity + reward_settle + reward_length +
@@ -184,6 +190,14 @@ class SoftArmReachEnv(SoftArmEnv):
     is (1 - `optimal_margin`) r_max(phi) in direction side phi. Mixed mode: either, with
     probability 1/2 each.
 
+    `reset(options=...)` fixes any of these draws (the others are drawn as above):
+    `"clamp_angle"` alpha0 [rad, in [-pi, pi]], `"length"` l0 [m, in `length_range`], and the
+    target either by `"target_configuration"` (alpha_t, l_t) [rad, m] (the stable elastica tip at
+    that clamp angle and length, the sign of alpha_t the side; l_t in `length_range`, 0 < |alpha_t|
+    <= min(alpha_s(l_t), pi)) or by `"target_direction"` phi [rad] (the optimal-mode target in
+    direction phi, |phi| in `optimal_phi_range`, the sign the side). With `reset_noise_scale=0` and
+    all of "length" and one target key, the start is the same for every seed.
+
     ## Episode End
     Termination: success (if `terminate_on_success`), or divergence (`info["unstable"]`).
     Truncation: `max_episode_steps` = 200 at registration (4 s with the 0.02 s control step).
@@ -192,8 +206,9 @@ class SoftArmReachEnv(SoftArmEnv):
     | Parameter              | Type  | Default                                  | Unit  | Description |
     |------------------------|-------|------------------------------------------|-------|-------------|
     | `preset`               | str   | `"catapult_short"`                       | -     | material and section preset (its length is replaced by the range) |
-    | `backend`              | str   | `"auto"`                                 | -     | rod backend: "auto", "flex" or "cable" |
-    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length (static tip error vs the elastica: 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
+    | `backend`              | str   | `None`                                   | -     | rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), "chain", "flex" or "cable" |
+    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
+    | `sleeve`               | str   | `None`                                   | -     | feed sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) or "rollers" (the roller device of thesis ch. 14) |
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
     | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
     | `target_mode`          | str   | `"workspace"`                            | -     | "workspace", "optimal" or "mixed" |
@@ -204,7 +219,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `terminate_on_success` | bool  | `True`                                   | -     | end the episode at success |
     | `max_clamp_speed`      | float | `2.0`                                    | rad/s | clamp motor speed limit |
     | `max_feed_speed`       | float | `0.2`                                    | m/s   | feed motor speed limit |
-    | `action_mode`          | str   | `"velocity"`                             | -     | "velocity" (motor speeds) or "setpoint" (motor positions, see Action Space) |
+    | `action_mode`          | str   | `"velocity"`                             | -     | "velocity" (motor speeds) or "setpoint" (motor positions, see Action Space; experimental: it did not help in training) |
     | `setpoint_gains`       | tuple | `(3.0, 20.0)`                            | 1/s   | proportional gains of the setpoint servo (clamp, feed) |
     | `tip_damping_ratio`    | float | `0.5`                                    | -     | zeta of the tip damper of eq. (12.3) |
     | `frame_skip`           | int   | `10`                                     | -     | physics steps per control step |
@@ -216,7 +231,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `proximity_speed_scale` | float | `0.1`                                   | m/s   | speed scale of the proximity potential |
     | `settle_weight`        | float | `0.1`                                    | -     | weight of the speed penalty near the target |
     | `length_weight`        | float | `0.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
-    | `reaching_arm_observation` | bool | `False`                               | -     | observe the elastica's reaching arm of the target (2 more entries) |
+    | `reaching_arm_observation` | bool | `False`                               | -     | observe the elastica's reaching arm of the target (2 more entries; experimental: it did not help in training) |
     | `precision_observation` | bool | `False`                                  | -     | observe the error and tip speed in units of the success condition (4 more entries) |
     | `optimal_length_tolerance` | float | `None`                              | -     | optimal-mode success also needs \|l - l*\| / l* below it, in (0, 1]; None: not needed |
     | `optimal_length_observation` | bool | `False`                            | -     | observe the optimal length l* of an optimal-mode target (3 more entries) |
@@ -224,10 +239,15 @@ class SoftArmReachEnv(SoftArmEnv):
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
     | `reset_noise_scale`    | float | `0.05`                                   | rad   | half-width of the initial clamp-angle noise |
-    | `render_mode`          | str   | `None`                                   | -     | None, "human", "rgb_array" or "depth_array" |
-    | `width`                | int   | `480`                                    | px    | render width |
-    | `height`               | int   | `480`                                    | px    | render height |
-    | `camera_name`          | str   | `"side"`                                 | -     | "side" (fixed) or "track" |
+    | `synchronous_observation` | bool | `False`                               | -     | read the tip position and velocity at the state after the last physics step (False: the sensors of the state before it, as -v0) |
+    | `render_mode`          | str   | `None`                                   | -     | None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple" |
+    | `width`                | int   | `480`                                    | px    | render width, 16 to 8192 |
+    | `height`               | int   | `480`                                    | px    | render height, 16 to 8192 |
+    | `camera_name`          | str   | `"side"`                                 | -     | "side" (fixed), "track" or None (the free camera of `default_camera_config`) |
+    | `camera_id`            | int   | `None`                                   | -     | camera index (-1: the free camera); when given it replaces `camera_name` |
+    | `default_camera_config` | dict | `None`                                   | -     | attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in Gymnasium's MujocoEnv |
+    | `max_geom`             | int   | `1000`                                   | -     | most geoms rendered |
+    | `visual_options`       | dict  | `None`                                   | -     | ``{mujoco.mjtVisFlag: bool}`` render flags |
 
     ## Version History
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
@@ -238,6 +258,10 @@ class SoftArmReachEnv(SoftArmEnv):
       clamp and the feed (their saturated forces chattered between the
       limits, `models.builder._servo_armature`) and the feed command capped at `max_feed_speed`
       also when it returns the arm into `length_range`.
+    * v1: the task the shipped agent solved: `target_mode="mixed"`, `precision_observation`,
+      `optimal_length_observation`, `optimal_length_tolerance=0.05`, `length_weight=1`
+      (``V1_KWARGS``), and synchronous observations (the tip is read after the last physics step).
+      Rod: body chain (backend chain), ideal sleeve.
     """
 
     _reward_keys = (
@@ -247,8 +271,9 @@ class SoftArmReachEnv(SoftArmEnv):
     def __init__(
         self,
         preset: str = "catapult_short",
-        backend: str = "auto",
-        n_elements: int = 10,
+        backend: str | None = None,
+        n_elements: int | None = 10,
+        sleeve: str | None = None,
         load_length: float = 0.1,
         length_range: tuple = (0.2, 0.42),
         target_mode: str = "workspace",
@@ -279,18 +304,19 @@ class SoftArmReachEnv(SoftArmEnv):
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
         reset_noise_scale: float = 0.05,
+        synchronous_observation: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
         camera_name: str | None = "side",
+        camera_id: int | None = None,
+        default_camera_config: dict | None = None,
+        max_geom: int = 1000,
+        visual_options: dict | None = None,
     ):
-        kwargs = dict(locals())
-        kwargs.pop("self")
-        kwargs.pop("__class__", None)
-        utils.EzPickle.__init__(self, **kwargs)
-        check_choice("preset", preset, sorted(PRESETS))
-        resolve_backend(backend)
-        check_int("n_elements", n_elements, 2, 400)
+        kwargs = self._pickle_kwargs(locals())
+        self._check_rod(kwargs, SLEEVES)
+        n_resolved = resolve_elements(n_elements, resolve_backend(backend))
         self._load_length = check_number("load_length", load_length, 0.0, 10.0, low_open=True)
         l_min, l_max = check_range("length_range", length_range, 0.0, 10.0, allow_equal=False)
         if l_min <= 0.0:
@@ -314,7 +340,6 @@ class SoftArmReachEnv(SoftArmEnv):
         self._k_clamp = check_number("setpoint_gains[0]", k_clamp, 0.0, 1e4, low_open=True)
         self._k_feed = check_number("setpoint_gains[1]", k_feed, 0.0, 1e4, low_open=True)
         zeta = check_number("tip_damping_ratio", tip_damping_ratio, 0.0, 10.0)
-        check_number("timestep", timestep, 0.0, 0.05, low_open=True)
         self._w_dist = check_number("distance_weight", distance_weight, 0.0)
         self._w_shape = check_number("shaping_weight", shaping_weight, 0.0)
         self._w_prox = check_number("proximity_weight", proximity_weight, 0.0)
@@ -330,7 +355,7 @@ class SoftArmReachEnv(SoftArmEnv):
             else check_number("optimal_length_tolerance", optimal_length_tolerance, 0.0, 1.0, low_open=True)
         )
         self._observe_optimal_length = check_bool("optimal_length_observation", optimal_length_observation)
-        # the scale of the saturating length error: the task's tolerance, or the issue's 5 % criterion
+        # the scale of the saturating length error: the task's tolerance, or the 5 % criterion
         self._len_scale = OPTIMAL_LENGTH_SCALE if self._len_tol is None else self._len_tol
         self._gamma = check_number("shaping_gamma", shaping_gamma, 0.0, 1.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
@@ -341,7 +366,7 @@ class SoftArmReachEnv(SoftArmEnv):
         bending = base.bending_stiffness
         tip_mass = bending / (base.gravity * self._load_length**2)
         l_mid = 0.5 * (l_min + l_max)
-        h = l_mid / (n_elements + 0.5)
+        h = l_mid / (n_resolved + 0.5)
         # The tip damper of eq. (12.3) is applied by this env once per control step (c depends on l,
         # which the feed changes slowly); ArmModel's own per-physics-step update is left off.
         params = base.replace(length=l_mid, tip_mass=tip_mass, damping=Damping(1e-2, 5e-3, 0.0), name=f"{preset}_reach")
@@ -354,8 +379,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._vscale = math.sqrt(self._g * l_max)
         self.arm = ArmModel(
             params,
-            backend=backend,
-            n_elements=n_elements,
+            **arm_kwargs(backend, n_resolved, sleeve),
             slide="feed",
             clamp_control="velocity",
             feed_control="velocity",
@@ -406,11 +430,7 @@ class SoftArmReachEnv(SoftArmEnv):
                 **({"precision_error": 2, "precision_speed": 2} if self._observe_precision else {}),
                 **({"optimal_length": 3} if self._observe_optimal_length else {}),
             },
-            frame_skip=frame_skip,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_name=camera_name,
+            **{k: kwargs[k] for k in BASE_KWARGS},
         )
         self._dt = self.dt  # fixed: model timestep x frame_skip (MujocoEnv computes it on each access)
 
@@ -456,25 +476,39 @@ class SoftArmReachEnv(SoftArmEnv):
         """(alpha* [rad], l* [m]) for the current target (see the class docstring)."""
         return self._opt
 
-    def _sample_target(self):
+    def _sample_target(self, configuration=None, direction=None):
+        """Draw the target (see Starting State); ``configuration`` (alpha_t, l_t) or ``direction`` phi fixes it."""
         rng = self.np_random
         l_min, l_max = self._length_range
-        side = 1.0 if rng.uniform() < 0.5 else -1.0  # side ~ U{-1, +1}
-        mode = self._mode
-        if mode == "mixed":
-            mode = "workspace" if rng.uniform() < 0.5 else "optimal"  # U{workspace, optimal}
+        if configuration is not None:
+            mode = "workspace"
+        elif direction is not None:
+            mode = "optimal"
+        else:
+            side = 1.0 if rng.uniform() < 0.5 else -1.0  # side ~ U{-1, +1}
+            mode = self._mode
+            if mode == "mixed":
+                mode = "workspace" if rng.uniform() < 0.5 else "optimal"  # U{workspace, optimal}
         if mode == "workspace":
-            ell = float(rng.uniform(l_min, l_max))  # l_t ~ U(length_range)
-            r = self.load_ratio_at(ell)
-            a_hi = min(0.95 * self._snap_angle(r), math.pi)
-            alpha = float(rng.uniform(0.15 * math.pi, a_hi))  # alpha_t ~ U(0.15 pi, a_hi)
+            if configuration is None:
+                ell = float(rng.uniform(l_min, l_max))  # l_t ~ U(length_range)
+                r = self.load_ratio_at(ell)
+                a_hi = min(0.95 * self._snap_angle(r), math.pi)
+                alpha = float(rng.uniform(0.15 * math.pi, a_hi))  # alpha_t ~ U(0.15 pi, a_hi)
+            else:
+                alpha, ell = configuration
+                side, alpha = math.copysign(1.0, alpha), abs(alpha)
+                r = self.load_ratio_at(ell)
             st = stable_branch_state(r, alpha)
             self._target = np.array([side * float(st.x) * ell, float(st.y) * ell])
             self._txy = tuple(self._target.tolist())
             self._opt = (side * alpha, ell)
             self._optimal_target = False
         else:
-            phi = float(rng.uniform(*self._phi_range))  # phi ~ U(optimal_phi_range)
+            if direction is None:
+                phi = float(rng.uniform(*self._phi_range))  # phi ~ U(optimal_phi_range)
+            else:
+                side, phi = math.copysign(1.0, direction), abs(direction)
             lengths, radii, alphas = optimal_arm_table(*self._phi_range)
             radius = (1.0 - self._margin) * float(radii(phi)) * self._load_length
             self._target = np.array([side * radius * math.sin(phi), -radius * math.cos(phi)])
@@ -492,12 +526,47 @@ class SoftArmReachEnv(SoftArmEnv):
         arm = reaching_arm(phi, math.hypot(x, y) / s, (self._length_range[0] / s, self._length_range[1] / s))
         return (math.copysign(arm.alpha, x), arm.arm_length * s)
 
+    _reset_option_keys = ("clamp_angle", "length", "target_configuration", "target_direction")
+
+    def _parse_reset_options(self, options):
+        out = {}
+        l_min, l_max = self._length_range
+        if "clamp_angle" in options:
+            out["clamp_angle"] = check_number("options['clamp_angle']", options["clamp_angle"], -math.pi, math.pi)
+        if "length" in options:
+            out["length"] = check_number("options['length']", options["length"], l_min, l_max)
+        if "target_configuration" in options and "target_direction" in options:
+            raise ValueError("options may hold target_configuration or target_direction, not both")
+        if "target_configuration" in options:
+            value = options["target_configuration"]
+            try:
+                alpha, ell = value
+            except (TypeError, ValueError):
+                raise ValueError(f"options['target_configuration'] must be a pair (alpha [rad], l [m]), got {value!r}") from None
+            ell = check_number("options['target_configuration'][1]", ell, l_min, l_max)
+            a_max = min(self._snap_angle(self.load_ratio_at(ell)), math.pi)
+            alpha = check_number("options['target_configuration'][0]", alpha, -a_max, a_max)
+            if alpha == 0.0:
+                raise ValueError("options['target_configuration'][0] must be nonzero (its sign is the side), got 0.0")
+            out["target_configuration"] = (alpha, ell)
+        if "target_direction" in options:
+            lo, hi = self._phi_range
+            phi = check_number("options['target_direction']", options["target_direction"], -hi, hi)
+            if abs(phi) < lo:
+                raise ValueError(f"options['target_direction'] must have |phi| in optimal_phi_range {self._phi_range!r} rad, got {phi!r}")
+            out["target_direction"] = phi
+        return out
+
     def _reset_task(self):
         rng = self.np_random
+        opts = self._reset_options
         l_min, l_max = self._length_range
-        alpha0 = float(rng.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0  # U(-s, s) rad
-        ell0 = float(rng.uniform(l_min, l_max))  # l0 ~ U(length_range)
-        self._sample_target()
+        if "clamp_angle" in opts:
+            alpha0 = opts["clamp_angle"]
+        else:
+            alpha0 = float(rng.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0  # U(-s, s) rad
+        ell0 = opts["length"] if "length" in opts else float(rng.uniform(l_min, l_max))  # l0 ~ U(length_range)
+        self._sample_target(opts.get("target_configuration"), opts.get("target_direction"))
         self.arm.reset(alpha=alpha0, length=ell0)
         self._success = False
         self._branch = 0

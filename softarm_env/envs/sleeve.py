@@ -11,16 +11,22 @@ import pathlib
 from functools import lru_cache
 
 import numpy as np
-from gymnasium import utils
 from scipy.interpolate import CubicSpline
 
 from ..elastica.sleeve_static import sleeve_equilibrium_load
+from ..elastica.tables import branch_prediction
 from ..models import ArmModel, ArmParams, Damping
-from ..models.backends import resolve_backend
-from ..models.params import PRESETS
-from .base import SoftArmEnv, branch_prediction, set_tip_mass, check_int, check_number, check_range, check_choice
+from .base import BASE_KWARGS, SoftArmEnv, arm_kwargs
+from .validation import check_number, check_range
 
-__all__ = ["SoftArmSleeveEnv", "transition_load_table"]
+__all__ = ["SoftArmSleeveEnv", "transition_load_table", "V1_KWARGS", "SLEEVES"]
+
+#: The keyword arguments of SoftArmSleeve-v1 that are not the -v0 defaults: the shipped agent
+#: was trained on the default task (training/hyperparams/sac.yml), so v1 changes only the
+#: observation, read after the last physics step.
+V1_KWARGS = dict(synchronous_observation=True)
+#: Sleeves of ``ArmModel`` in slide="free": None is the transverse-spring channel of -v0.
+SLEEVES = (None, "ideal", "rollers")
 
 _N_PTR_NODES = 5
 # Loose settings of transition_load: the observation needs p_tr to ~2 %, not the thesis' 5e-4.
@@ -160,6 +166,9 @@ class SoftArmSleeveEnv(SoftArmEnv):
     ## Starting State
     Straight rod at rest with l = l0 (the preset length), released at t = 0 at sleeve inclination
     alpha0 ~ U(`alpha_range`) rad and load p ~ U(`p_range`) (the tip mass is set accordingly).
+    `reset(options=...)` fixes either draw: `"release_angle"` alpha0 [rad, in `alpha_range`] and
+    `"release_load"` p (in `p_range`); with both (or degenerate ranges) the start is the same for
+    every seed.
 
     ## Episode End
     Termination: injection (l < `length_limits`[0] l0), ejection (l > `length_limits`[1] l0), or
@@ -170,8 +179,9 @@ class SoftArmSleeveEnv(SoftArmEnv):
     | Parameter             | Type  | Default                                  | Unit  | Description |
     |-----------------------|-------|------------------------------------------|-------|-------------|
     | `preset`              | str   | `"sleeve_pc_550"`                        | -     | physical preset (l0 = its length) |
-    | `backend`             | str   | `"auto"`                                 | -     | rod backend: "auto", "flex" or "cable" |
-    | `n_elements`          | int   | `8`                                      | -     | bending elements over l0 |
+    | `backend`             | str   | `None`                                   | -     | rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), "chain", "flex" or "cable" |
+    | `n_elements`          | int   | `8`                                      | -     | bending elements over l0, or None for the backend's default |
+    | `sleeve`              | str   | `None`                                   | -     | sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) or "rollers" (the roller device of thesis ch. 14) |
     | `p_range`             | tuple | `(1.0, 3.0)`                             | -     | release load p = m g l0^2 / B, sampled uniformly |
     | `alpha_range`         | tuple | `(0.5235987755982988, 1.0471975511965976)` | rad | release inclination, sampled uniformly, within (0, pi/2) |
     | `target_length_ratio` | float | `1.0`                                    | -     | target l / l0 |
@@ -183,15 +193,23 @@ class SoftArmSleeveEnv(SoftArmEnv):
     | `length_weight`       | float | `1.0`                                    | -     | weight of the length error |
     | `ctrl_cost_weight`    | float | `0.01`                                   | -     | weight of the control cost |
     | `termination_penalty` | float | `10.0`                                   | -     | penalty at injection or ejection |
-    | `render_mode`         | str   | `None`                                   | -     | None, "human", "rgb_array" or "depth_array" |
-    | `width`               | int   | `480`                                    | px    | render width |
-    | `height`              | int   | `480`                                    | px    | render height |
-    | `camera_name`         | str   | `"side"`                                 | -     | "side" (fixed) or "track" |
+    | `synchronous_observation` | bool | `False`                              | -     | read the tip position and velocity at the state after the last physics step (False: the sensors of the state before it, as -v0) |
+    | `render_mode`         | str   | `None`                                   | -     | None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple" |
+    | `width`               | int   | `480`                                    | px    | render width, 16 to 8192 |
+    | `height`              | int   | `480`                                    | px    | render height, 16 to 8192 |
+    | `camera_name`         | str   | `"side"`                                 | -     | "side" (fixed), "track" or None (the free camera of `default_camera_config`) |
+    | `camera_id`           | int   | `None`                                   | -     | camera index (-1: the free camera); when given it replaces `camera_name` |
+    | `default_camera_config` | dict | `None`                                  | -     | attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in Gymnasium's MujocoEnv |
+    | `max_geom`            | int   | `1000`                                   | -     | most geoms rendered |
+    | `visual_options`      | dict  | `None`                                   | -     | ``{mujoco.mjtVisFlag: bool}`` render flags |
 
     ## Version History
     * v0: initial version (flex rod, 8 elements over l0, rod length 2 l0, 2 ms physics step,
       20 ms control step). Revised before the first release: the clamp servo's armature (its
       saturated force chattered between the limits, `models.builder._servo_armature`).
+    * v1: synchronous observations (the tip is read after the last physics step); the task is
+      v0's, on which the shipped agent was trained (``V1_KWARGS``).
+      Rod: body chain (backend chain), ideal sleeve.
     """
 
     _reward_keys = ("reward_hold", "reward_length", "reward_ctrl", "reward_termination")
@@ -199,8 +217,9 @@ class SoftArmSleeveEnv(SoftArmEnv):
     def __init__(
         self,
         preset: str = "sleeve_pc_550",
-        backend: str = "auto",
-        n_elements: int = 8,
+        backend: str | None = None,
+        n_elements: int | None = 8,
+        sleeve: str | None = None,
         p_range: tuple = (1.0, 3.0),
         alpha_range: tuple = (0.5235987755982988, 1.0471975511965976),
         target_length_ratio: float = 1.0,
@@ -212,18 +231,18 @@ class SoftArmSleeveEnv(SoftArmEnv):
         length_weight: float = 1.0,
         ctrl_cost_weight: float = 0.01,
         termination_penalty: float = 10.0,
+        synchronous_observation: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
         camera_name: str | None = "side",
+        camera_id: int | None = None,
+        default_camera_config: dict | None = None,
+        max_geom: int = 1000,
+        visual_options: dict | None = None,
     ):
-        kwargs = dict(locals())
-        kwargs.pop("self")
-        kwargs.pop("__class__", None)
-        utils.EzPickle.__init__(self, **kwargs)
-        check_choice("preset", preset, sorted(PRESETS))
-        resolve_backend(backend)
-        check_int("n_elements", n_elements, 2, 400)
+        kwargs = self._pickle_kwargs(locals())
+        self._check_rod(kwargs, SLEEVES)
         self._p_range = check_range("p_range", p_range, 0.0, 50.0)
         if self._p_range[0] <= 0.0:
             raise ValueError(f"p_range must have p > 0, got {p_range!r}")
@@ -233,7 +252,6 @@ class SoftArmSleeveEnv(SoftArmEnv):
         self._lim = check_range("length_limits", length_limits, 0.0, 2.0, allow_equal=False)
         self._target = check_number("target_length_ratio", target_length_ratio, self._lim[0], self._lim[1], low_open=True, high_open=True)
         self._w_speed = check_number("max_sleeve_speed", max_sleeve_speed, 0.0, 100.0, low_open=True)
-        check_number("timestep", timestep, 0.0, 0.05, low_open=True)
         self._w_hold = check_number("hold_reward", hold_reward, 0.0)
         self._w_len = check_number("length_weight", length_weight, 0.0)
         self._w_ctrl = check_number("ctrl_cost_weight", ctrl_cost_weight, 0.0)
@@ -241,7 +259,9 @@ class SoftArmSleeveEnv(SoftArmEnv):
 
         p_mid = 0.5 * sum(self._p_range)
         params = ArmParams.from_p(p_mid, preset=preset, damping=Damping.fe_model())
-        self.arm = ArmModel(params, backend=backend, n_elements=n_elements, slide="free", clamp_control="velocity", timestep=timestep)
+        self.arm = ArmModel(
+            params, **arm_kwargs(backend, n_elements, sleeve), slide="free", clamp_control="velocity", timestep=timestep
+        )
         import mujoco
 
         m = self.arm.model
@@ -268,11 +288,7 @@ class SoftArmSleeveEnv(SoftArmEnv):
                 "p_minus_p_eq": 1,
                 "elastica_error": 1,
             },
-            frame_skip=frame_skip,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_name=camera_name,
+            **{k: kwargs[k] for k in BASE_KWARGS},
         )
 
     @property
@@ -284,12 +300,24 @@ class SoftArmSleeveEnv(SoftArmEnv):
     def arm_length(self):
         return self._ell0
 
+    _reset_option_keys = ("release_angle", "release_load")
+
+    def _parse_reset_options(self, options):
+        out = {}
+        if "release_angle" in options:
+            out["release_angle"] = check_number("options['release_angle']", options["release_angle"], *self._alpha_range)
+        if "release_load" in options:
+            out["release_load"] = check_number("options['release_load']", options["release_load"], *self._p_range)
+        return out
+
     def _reset_task(self):
         rng = self.np_random
-        p = float(rng.uniform(*self._p_range))  # p ~ U(p_range)
-        alpha0 = float(rng.uniform(*self._alpha_range))  # alpha0 ~ U(alpha_range) [rad]
+        opts = self._reset_options
+        p = opts["release_load"] if "release_load" in opts else float(rng.uniform(*self._p_range))  # p ~ U(p_range)
+        # alpha0 ~ U(alpha_range) [rad]
+        alpha0 = opts["release_angle"] if "release_angle" in opts else float(rng.uniform(*self._alpha_range))
         mass = p * self._bending / (self._g * self._ell0**2)
-        set_tip_mass(self.arm, mass)
+        self._set_tip_mass(mass)
         self._mass = mass
         self._p = p
         self.arm.reset(alpha=math.pi - alpha0, length=self._ell0)

@@ -1,0 +1,298 @@
+r"""Lookup tables and closed-form helpers of the clamped elastica that the environments evaluate inside ``step``.
+
+Pure numpy (never imports mujoco or gymnasium), built on the exact fast path of
+:mod:`softarm_env.elastica.clamp_fast`:
+
+* :func:`branch_prediction`: the quasi-static tip of the clamped rod on the branch it is on,
+  solved exactly (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`, ~20-30 us a call)
+  only for the branches that can be the nearest (:class:`BranchTipGrid` rules the others out);
+* :class:`BranchTable` / :func:`branch_table`: the same prediction tabulated per load ratio
+  (~1 us, error < 1e-5 l), where the load ratio is fixed during an episode (Catapult);
+* :class:`SnapAngleTable`: alpha_s(P/Pcr) inside step;
+* :func:`ballistic_landing`: where a released point mass meets the ground.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from ._elliptic import TWO_PI
+from .clamp_fast import (
+    MAX_LOAD_RATIO,
+    primary_tip_or_none,
+    snap_angle_fast,
+    stable_branch_state,
+    tabulated_snap_angle,
+)
+
+__all__ = [
+    "branch_prediction",
+    "ballistic_landing",
+    "SnapAngleTable",
+    "BranchTable",
+    "branch_table",
+    "BranchTipGrid",
+    "branch_tip_grid",
+]
+
+
+def branch_prediction(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
+    r"""Quasi-static tip (x/l, y/l) of the clamped elastica at clamp angle alpha, on the branch the rod is on.
+
+    For P <= Pcr there is one stable branch for every alpha. For P > Pcr the stable branches are
+    the primary one (through alpha = 0) shifted by 2 pi k, branch k existing for
+    |alpha - 2 pi k| <= alpha_s (thesis ch. 4; a shift by 2 pi is the same configuration with
+    psi_l -> psi_l + 2 pi, so branch k at alpha is the primary branch at alpha - 2 pi k). Where two
+    branches exist (bistability, e.g. alpha in [2 pi - alpha_s, alpha_s] after a snap-back) the
+    branch the rod is on is the one whose tip is nearest the simulated tip ``tip_xy_over_l``.
+    Without a simulated tip, branch 0 is returned where it exists.
+    ``prefer`` (the branch of the previous step) is accepted without looking at the others when
+    its tip lies within ``accept`` (in l) of the simulated tip: the two coexisting tips are then
+    far apart, and this halves the cost inside step.
+
+    Returns (x, y, k): tip / l and the branch index k (0 = the branch through alpha = 0).
+    Each candidate that can win costs one exact closed-form solve
+    (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`, the scalar path of
+    ``stable_branch_state``); a branch that does not exist at alpha is skipped. A candidate whose
+    tip is provably farther from the simulated tip than one already solved, by the coarse table
+    :class:`BranchTipGrid` and its error bound, is not solved: the result is the same as solving
+    every candidate (tests/test_envs_branch_tables.py), at about half the cost where the preferred
+    branch is not accepted (the sleeve).
+    """
+    r = float(load_ratio)
+    a = float(alpha)
+    if r <= 1.0:
+        x, y = primary_tip_or_none(r, a)
+        return x, y, 0
+
+    def primary(ak):
+        if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
+            return None
+        return primary_tip_or_none(r, ak)
+
+    use_grid = tip_xy_over_l is not None and BranchTipGrid.MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO
+    bound = (lambda ak: branch_tip_grid().tip(r, ak)) if use_grid else None  # built on first need
+    return _select_branch(a, primary, tip_xy_over_l, prefer, accept, bound, BranchTipGrid.ERROR_BOUND)
+
+
+def _select_branch(alpha, primary, tip_xy_over_l, prefer, accept, approx=None, approx_error=0.0):
+    """Pick the branch k (primary branch shifted by 2 pi k) the rod is on; see branch_prediction.
+
+    ``primary(alpha - 2 pi k)`` returns the tip (x, y) / l of branch k, or None where it does not
+    exist. ``approx(alpha - 2 pi k)``, if given, returns that tip to within ``approx_error`` (in l),
+    or None only where the branch certainly does not exist; a candidate whose approximate distance
+    minus ``approx_error`` exceeds the best exact distance so far cannot be the nearest and is not
+    solved. Returns (x, y, k), or None if no candidate branch exists.
+    """
+    best = None
+    if tip_xy_over_l is not None:
+        tx, ty = float(tip_xy_over_l[0]), float(tip_xy_over_l[1])
+        if prefer is not None:
+            # The preferred branch first, before the candidate list is built: the common case
+            # inside step, where the rod stays on its branch.
+            tip = primary(alpha - TWO_PI * prefer)
+            if tip is not None:
+                x, y = tip
+                d = (x - tx) ** 2 + (y - ty) ** 2
+                if d < accept * accept:
+                    return x, y, prefer
+                best = (d, x, y, prefer)
+    elif prefer is None:
+        prefer = 0  # no simulated tip to decide: the branch through alpha = 0 where it exists
+    k0 = math.floor(alpha / TWO_PI + 0.5)
+    cands = (k0, k0 - 1, k0 + 1) if alpha - TWO_PI * k0 >= 0.0 else (k0, k0 + 1, k0 - 1)
+    if prefer is not None:
+        others = tuple(k for k in cands if k != prefer)
+        cands = others if tip_xy_over_l is not None else (prefer,) + others  # with a tip: tried above
+    for k in cands:
+        ak = alpha - TWO_PI * k
+        if approx is not None and best is not None:
+            guess = approx(ak)
+            if guess is None:
+                continue
+            lower = math.sqrt((guess[0] - tx) ** 2 + (guess[1] - ty) ** 2) - approx_error
+            if lower > 0.0 and lower * lower > best[0]:
+                continue  # provably farther than the best candidate solved so far
+        tip = primary(ak)
+        if tip is None:
+            continue
+        x, y = tip
+        if tip_xy_over_l is None:
+            return x, y, k
+        d = (x - tx) ** 2 + (y - ty) ** 2
+        if best is None or d < best[0]:
+            best = (d, x, y, k)
+    return None if best is None else best[1:]
+
+
+class BranchTipGrid:
+    r"""Coarse table of the primary-branch tip over (P/Pcr > 1, alpha), to rule out branches quickly.
+
+    Not an elastica result: :func:`branch_prediction` uses it only to skip the exact solve of a
+    branch that is provably not the nearest one, with the bound ``ERROR_BOUND`` (in l) on the
+    table's error, for P/Pcr in [``MIN_LOAD_RATIO``, 25]. Rows rho = sqrt(sigma / sigma_max),
+    sigma = sqrt(P/Pcr - 1) in [sqrt(1e-3), sqrt(24)] (129, uniform in rho: the branch changes
+    fastest near Pcr), columns
+    c = 1 - sqrt(1 - |alpha|/alpha_s) (129, uniform; the tip has a square-root singularity at the
+    fold alpha_s), each row at its own alpha_s; values from one vectorised exact call of
+    ``stable_branch_state`` (~0.3 s, once per process); bilinear interpolation, x odd and y even
+    in alpha, with alpha_s of the query from the fast path's table
+    (:func:`softarm_env.elastica.clamp_fast.tabulated_snap_angle`), so that it says "no branch"
+    exactly where the fast path does. The largest error found on random points is given in
+    tests/test_envs_branch_tables.py; ``ERROR_BOUND`` is several times that.
+    """
+
+    ERROR_BOUND = 0.01
+    #: Below this load ratio the table is not used (the branch changes fastest near Pcr).
+    MIN_LOAD_RATIO = 1.001
+    _ROWS, _COLS = 129, 129
+
+    def __init__(self):
+        self._smax = math.sqrt(MAX_LOAD_RATIO - 1.0)
+        self._rho0 = math.sqrt(math.sqrt(self.MIN_LOAD_RATIO - 1.0) / self._smax)
+        rho = np.linspace(self._rho0, 1.0, self._ROWS)
+        r = 1.0 + (self._smax * rho**2) ** 2
+        self._row_scale = (self._ROWS - 1) / (1.0 - self._rho0)
+        alpha_s = np.asarray(snap_angle_fast(r), float)
+        c = np.linspace(0.0, 1.0, self._COLS)
+        a = alpha_s[:, None] * (1.0 - (1.0 - c[None, :]) ** 2)
+        st = stable_branch_state(np.broadcast_to(r[:, None], a.shape), np.minimum(a, alpha_s[:, None]))
+        self._x = st.x.tolist()
+        self._y = st.y.tolist()
+
+    def tip(self, load_ratio, alpha):
+        """Approximate (x, y) / l on the primary branch at P/Pcr in [MIN_LOAD_RATIO, 25], or None past the fold (no branch)."""
+        a_s = tabulated_snap_angle(load_ratio)
+        u = abs(alpha) / a_s
+        if abs(alpha) > a_s + 1e-6:  # the fast path's own first test: no branch
+            return None
+        rho = math.sqrt(math.sqrt(load_ratio - 1.0) / self._smax)
+        pos = min(max(rho - self._rho0, 0.0) * self._row_scale, self._ROWS - 1.000001)
+        i = int(pos)
+        f = pos - i
+        cpos = (1.0 - math.sqrt(max(1.0 - u, 0.0))) * (self._COLS - 1)
+        j = min(int(cpos), self._COLS - 2)
+        g = cpos - j
+        x0, x1, y0, y1 = self._x[i], self._x[i + 1], self._y[i], self._y[i + 1]
+        x = (1.0 - f) * (x0[j] + g * (x0[j + 1] - x0[j])) + f * (x1[j] + g * (x1[j + 1] - x1[j]))
+        y = (1.0 - f) * (y0[j] + g * (y0[j + 1] - y0[j])) + f * (y1[j] + g * (y1[j + 1] - y1[j]))
+        return (-x if alpha < 0.0 else x), y
+
+
+@functools.lru_cache(maxsize=None)
+def branch_tip_grid():
+    """The process-wide :class:`BranchTipGrid` (built on first use)."""
+    return BranchTipGrid()
+
+
+class BranchTable:
+    r"""Quasi-static tip of the clamped elastica at one load ratio, tabulated over the clamp angle.
+
+    Built once per load ratio (one vectorised call of the fast path ``stable_branch_state`` on
+    ``n`` nodes, ~3 ms) and evaluated by linear interpolation in a coordinate in which the tip is
+    smooth: c = 1 - sqrt(1 - |a|/alpha_s) for P > Pcr (the tip has a square-root singularity at
+    the fold) and c = 1 - (1 - |a|/pi)^(1/3) for P <= Pcr (cube root at a = pi when P = Pcr), the
+    same coordinates as the tables of ``clamp_fast``. With n = 2049 the error is below 1e-5 l
+    (checked in tests/test_envs_branch_tables.py); a query costs about a microsecond. Branches: k = 0 is the
+    primary branch, k the primary shifted by 2 pi k (see :func:`branch_prediction`).
+    """
+
+    def __init__(self, load_ratio, n=2049):
+        self.load_ratio = r = float(load_ratio)
+        self.high = r > 1.0
+        self.alpha_s = float(snap_angle_fast(r)) if self.high else math.pi
+        c = np.linspace(0.0, 1.0, n)
+        if self.high:
+            a = self.alpha_s * (1.0 - (1.0 - c) ** 2)
+        else:
+            a = math.pi * (1.0 - (1.0 - c) ** 3)
+        st = stable_branch_state(np.full(n, r), np.minimum(a, self.alpha_s))
+        self._x = st.x.tolist()
+        self._y = st.y.tolist()
+        self._n1 = n - 1
+
+    def _primary(self, a):
+        """Tip (x/l, y/l) on the primary branch at |a| <= alpha_s (P > Pcr) or any a (P <= Pcr)."""
+        if not self.high:
+            a = math.remainder(a, TWO_PI)  # 2 pi periodic branch, reduced to [-pi, pi]
+        sign = -1.0 if a < 0.0 else 1.0
+        u = min(abs(a) / self.alpha_s, 1.0)
+        c = 1.0 - (math.sqrt(1.0 - u) if self.high else (1.0 - u) ** (1.0 / 3.0))
+        pos = c * self._n1
+        i = min(int(pos), self._n1 - 1)
+        f = pos - i
+        x = self._x[i] + f * (self._x[i + 1] - self._x[i])
+        y = self._y[i] + f * (self._y[i + 1] - self._y[i])
+        return sign * x, y
+
+    def predict(self, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
+        """Same contract as :func:`branch_prediction`, from the table."""
+        a = float(alpha)
+        if not self.high:
+            x, y = self._primary(a)
+            return x, y, 0
+        a_s = self.alpha_s
+        found = _select_branch(
+            a, lambda ak: None if abs(ak) > a_s else self._primary(ak), tip_xy_over_l, prefer, accept
+        )
+        if found is None:  # alpha_s is exceeded by rounding only
+            k0 = math.floor(a / TWO_PI + 0.5)
+            x, y = self._primary(math.copysign(a_s, a - TWO_PI * k0))
+            return x, y, k0
+        return found
+
+
+_BRANCH_TABLES: dict = {}
+
+
+def branch_table(load_ratio):
+    """Cached :class:`BranchTable` for ``load_ratio`` (at most 64 kept)."""
+    key = float(load_ratio)
+    t = _BRANCH_TABLES.get(key)
+    if t is None:
+        if len(_BRANCH_TABLES) >= 64:
+            _BRANCH_TABLES.clear()
+        t = _BRANCH_TABLES[key] = BranchTable(key)
+    return t
+
+
+class SnapAngleTable:
+    r"""alpha_s(P/Pcr) [rad] for the observations, interpolated linearly in sigma = sqrt(P/Pcr - 1).
+
+    Built once from the vectorised ``snap_angle_fast`` on 1025 nodes of sigma in
+    [0, sqrt(r_max - 1)]; alpha_s is smooth in sigma (it starts like pi + c sigma), so the linear
+    interpolation error is below 1e-5 rad. A scalar query costs well under a microsecond-scale
+    numpy call. Returns inf for P/Pcr <= 1 (no fold).
+    """
+
+    def __init__(self, r_max=MAX_LOAD_RATIO, n=1025):
+        self._smax = math.sqrt(max(float(r_max), 1.0 + 1e-6) - 1.0)
+        sig = np.linspace(0.0, self._smax, n)
+        vals = np.asarray(snap_angle_fast(1.0 + np.maximum(sig, 1e-9) ** 2), float)
+        vals[0] = math.pi
+        self._vals = vals.tolist()
+        self._scale = (n - 1) / self._smax
+        self._n = n
+
+    def __call__(self, r):
+        if r <= 1.0:
+            return math.inf
+        pos = min(math.sqrt(r - 1.0) * self._scale, self._n - 1.000001)
+        i = int(pos)
+        f = pos - i
+        return self._vals[i] * (1.0 - f) + self._vals[i + 1] * f
+
+
+def ballistic_landing(x, y, vx, vy, ground_y, gravity):
+    r"""Horizontal position [m] where a point mass released at (x, y) with (vx, vy) meets y = ground_y.
+
+    Free flight without drag: y + vy t - g t^2 / 2 = ground_y, the positive root
+    t = (vy + sqrt(vy^2 + 2 g (y - ground_y))) / g, then x + vx t. Needs y >= ground_y (else the
+    time is taken as 0).
+    """
+    h = max(y - ground_y, 0.0)
+    t = (vy + math.sqrt(vy * vy + 2.0 * gravity * h)) / gravity
+    return x + vx * t
