@@ -1,4 +1,6 @@
-"""Rotating-clamp experiments against the analysis: compass (P < Pcr) and snap-back (P > Pcr)."""
+"""Rotating-clamp experiments on the -v0 rod against the analysis: compass (P < Pcr) and snap-back (P > Pcr).
+
+The chain rod, the default, has the same bars in tests/test_models_chain.py."""
 
 import math
 
@@ -20,7 +22,7 @@ def _omega(load_ratio, omega_t):
 
 def test_compass_closed_curve_without_snap():
     r = 0.5
-    run = rotate_clamp(r, 2 * math.pi, omega=_omega(r, 0.03), n_elements=N_SNAP, sample_every=20)
+    run = rotate_clamp(r, 2 * math.pi, omega=_omega(r, 0.03), backend=None, n_elements=N_SNAP, sample_every=20)
     assert run.snap_angle is None
     # The path: distance of every simulated tip sample to the analytical closed curve (dense).
     traj = clamp.compass_trajectory(r, n=4001)
@@ -39,7 +41,7 @@ def test_compass_closed_curve_without_snap():
 
 def _snap(r, omega_t, n=N_SNAP):
     a_s = clamp.snap_angle(r)
-    run = rotate_clamp(r, a_s + 0.1 * math.pi, omega=_omega(r, omega_t), alpha_start=a_s - 0.12 * math.pi, n_elements=n)
+    run = rotate_clamp(r, a_s + 0.1 * math.pi, omega=_omega(r, omega_t), alpha_start=a_s - 0.12 * math.pi, backend=None, n_elements=n)
     assert run.snap_angle is not None, f"no snap detected at P/Pcr = {r}"
     assert run.out_of_plane < 1e-6
     return run.snap_angle, a_s

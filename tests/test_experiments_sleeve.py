@@ -1,4 +1,6 @@
-"""Sliding-sleeve experiments against the analysis (thesis Part II).
+"""Sliding-sleeve experiments on the -v0 flex rod and its spring channel against the analysis (thesis Part II).
+
+The chain rod and its ideal sleeve, the default, have their own bars in tests/test_models_sleeve_ideal.py.
 
 Configurational force: the feed force that holds the rod is P cos(alpha) - M^2/(2B) within 3 % of P
 (M from the closed-form elastica, and, once present, the analytical module's M^2/(2B)).
@@ -25,7 +27,7 @@ def test_prediction_uses_the_configurational_force_of_the_analytical_module():
 
 @pytest.mark.parametrize("p, alpha_deg", [(2.0, 45.0), (1.0, 30.0)])
 def test_feed_force_matches_configurational_prediction(p, alpha_deg):
-    r = hold_in_sleeve(p, math.radians(alpha_deg))
+    r = hold_in_sleeve(p, math.radians(alpha_deg), backend=None)
     assert abs(r.feed_force - r.predicted_feed_force) < FEED_TOL, (r.feed_force, r.predicted_feed_force)
     assert abs(r.tip[0] - r.tip_predicted[0]) < 5e-3 and abs(r.tip[1] - r.tip_predicted[1]) < 1e-2
     assert r.outer_length == pytest.approx(1.0, abs=1e-3)
@@ -35,14 +37,14 @@ def test_feed_force_matches_configurational_prediction(p, alpha_deg):
 @pytest.mark.slow
 @pytest.mark.parametrize("p, alpha_deg", [(0.5, 15.0), (3.0, 20.0), (1.5, 60.0), (0.8, 75.0), (4.0, 10.0)])
 def test_feed_force_sweep(p, alpha_deg):
-    r = hold_in_sleeve(p, math.radians(alpha_deg))
+    r = hold_in_sleeve(p, math.radians(alpha_deg), backend=None)
     assert abs(r.feed_force - r.predicted_feed_force) < FEED_TOL, (r.feed_force, r.predicted_feed_force)
 
 
 def _check_release(alpha_deg, factor):
     p = factor * P_TR[alpha_deg]
     alpha = math.radians(alpha_deg)
-    sim = release_in_sleeve(p, alpha)
+    sim = release_in_sleeve(p, alpha, backend=None)
     ref = sleeve.simulate_release(p, alpha)
     assert sim.outcome == ref.outcome, f"alpha={alpha_deg} deg, p={p:.3f}: sim {sim.outcome}, analysis {ref.outcome}"
     assert sim.outcome == ("injection" if factor < 1 else "ejection")

@@ -10,6 +10,13 @@ from softarm_env.models import PRESETS, ArmModel, ArmParams, Damping, Simulation
 from softarm_env.models.backends import DEFAULT_ELEMENTS, available_backends, resolve_backend
 
 
+
+@pytest.fixture(params=available_backends())
+def rod_backend(request):
+    """Every backend the installed MuJoCo supports (chain, and flex or cable)."""
+    return request.param
+
+
 def test_preset_values_match_design():
     short = preset("catapult_short")
     assert short.youngs_modulus == 2350e6 and short.density == 1180.0
@@ -75,8 +82,8 @@ def test_invalid_model_arguments_raise():
 
 
 def test_every_element_named_and_two_cameras(rod_backend):
-    slide = "feed" if rod_backend == "flex" else "locked"  # sleeve modes need the flex backend
-    arm = ArmModel(ArmParams.from_load_ratio(1.0), n_elements=6, slide=slide)
+    slide = "locked" if rod_backend == "cable" else "feed"  # the cable has no sleeve modes
+    arm = ArmModel(ArmParams.from_load_ratio(1.0), backend=rod_backend, n_elements=6, slide=slide)
     m = arm.model
     cams = {m.camera(i).name for i in range(m.ncam)}
     assert {"side", "track"} <= cams
@@ -91,11 +98,13 @@ def test_every_element_named_and_two_cameras(rod_backend):
 
 def test_bending_length_is_l_and_default_resolution(rod_backend):
     prm = ArmParams.from_load_ratio(1.0)
-    arm = ArmModel(prm)
+    arm = ArmModel(prm, backend=rod_backend)
     assert arm.n_elements == DEFAULT_ELEMENTS[rod_backend]
     # Straight hanging rod: the tip sits at distance l below the clamp point.
     assert arm.tip_position() == pytest.approx([0.0, -prm.length], abs=1e-12)
-    assert arm.element_length == pytest.approx(prm.length / (arm.n_elements + 0.5), rel=1e-12)
+    # chain: hinge 0 at the clamp point; flex/cable: clamp point at the midpoint of the root edge.
+    cells = arm.n_elements if rod_backend == "chain" else arm.n_elements + 0.5
+    assert arm.element_length == pytest.approx(prm.length / cells, rel=1e-12)
     assert arm.outer_length() == prm.length
 
 
@@ -162,10 +171,10 @@ def test_velocity_servo_and_torque_limit():
 
 
 def test_feed_servo_moves_the_outer_length(rod_backend):
-    if rod_backend != "flex":
-        pytest.skip("sleeve modes need the flex backend")
+    if rod_backend == "cable":
+        pytest.skip("the cable backend has no sleeve modes")
     prm = ArmParams.from_p(1.0, damping=Damping(1e-2, 5e-3, 1.0))
-    arm = ArmModel(prm, n_elements=10, slide="feed")
+    arm = ArmModel(prm, backend=rod_backend, n_elements=10, slide="feed")
     arm.reset(alpha=0.0)  # hanging down
     target = 0.8 * prm.length
     arm.set_feed_target(target)

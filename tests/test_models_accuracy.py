@@ -1,6 +1,7 @@
-"""Accuracy of the simulated rod against the closed-form elastica (issue 4, section 3).
+"""Accuracy of the -v0 rod (flex on MuJoCo 4, cable on MuJoCo 3) against the closed-form elastica.
 
-Static shape: the settled tip of the MuJoCo arm, reached by rotating slowly from alpha = 0, is
+The chain rod, the default, has its own bars in tests/test_models_chain.py. Static shape: the
+settled tip of the MuJoCo arm, reached by rotating slowly from alpha = 0, is
 within 0.5 % of l of the analytical stable-branch equilibrium (softarm_env.elastica.clamp) at the
 default resolution, for P/Pcr in 0.1-8 and alpha on the stable branch up to 0.9 alpha_s (next to
 the fold the tip moves as sqrt(alpha_s - alpha), so any model error is amplified without bound).
@@ -25,7 +26,7 @@ def _alpha(load_ratio, fraction):
 
 
 def _check_static(load_ratio, alpha, **kw):
-    sim = static_equilibrium(load_ratio, alpha, **kw)
+    sim = static_equilibrium(load_ratio, alpha, backend=None, **kw)
     ref = clamp.stable_equilibrium(load_ratio, alpha)
     err = float(np.hypot(*(sim.tip - ref.tip)))
     assert err < TIP_TOL, f"P/Pcr={load_ratio}, alpha={alpha / math.pi:.3f} pi: tip error {err:.2e} l"
@@ -56,7 +57,7 @@ def test_convergence_order():
     ref = clamp.stable_equilibrium(3.0, alpha)
     errs = []
     for n in (10, 20):
-        sim = static_equilibrium(3.0, alpha, n_elements=n)
+        sim = static_equilibrium(3.0, alpha, backend=None, n_elements=n)
         errs.append(float(np.hypot(*(sim.tip - ref.tip))))
     order = math.log(errs[0] / errs[1]) / math.log(2.0)
     assert errs[1] < errs[0]
@@ -67,7 +68,7 @@ def test_convergence_order():
 def test_convergence_order_fine():
     alpha = 0.9 * clamp.snap_angle(5.0)
     ref = clamp.stable_equilibrium(5.0, alpha)
-    errs = [float(np.hypot(*(static_equilibrium(5.0, alpha, n_elements=n).tip - ref.tip))) for n in (10, 20, 40)]
+    errs = [float(np.hypot(*(static_equilibrium(5.0, alpha, backend=None, n_elements=n).tip - ref.tip))) for n in (10, 20, 40)]
     orders = [math.log(errs[i] / errs[i + 1]) / math.log(2.0) for i in range(2)]
     assert min(orders) > 1.5, f"errors {errs}, orders {orders}"
 
@@ -75,7 +76,7 @@ def test_convergence_order_fine():
 def test_scaling_only_load_ratio_matters():
     """Two presets at the same P/Pcr give the same dimensionless equilibrium."""
     a = 0.7 * math.pi
-    s1 = static_equilibrium(2.0, a, n_elements=12, preset="catapult_short")
-    s2 = static_equilibrium(2.0, a, n_elements=12, preset="sleeve_carbon")
+    s1 = static_equilibrium(2.0, a, backend=None, n_elements=12, preset="catapult_short")
+    s2 = static_equilibrium(2.0, a, backend=None, n_elements=12, preset="sleeve_carbon")
     assert s1.tip == pytest.approx(s2.tip, abs=2e-4)
     assert s1.clamp_moment == pytest.approx(s2.clamp_moment, abs=2e-4)

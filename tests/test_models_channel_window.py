@@ -30,7 +30,7 @@ H = L_MID / (N_EL + 0.5)
 @pytest.fixture(scope="module", params=["feed", "free"])
 def sleeve_arm(request):
     prm = BASE.replace(length=L_MID, tip_mass=TIP_MASS, damping=Damping(1e-2, 5e-3, 0.0))
-    return ArmModel(prm, n_elements=N_EL, slide=request.param, rod_length=L_MAX + 2.0 * H)
+    return ArmModel(prm, backend=None, n_elements=N_EL, slide=request.param, rod_length=L_MAX + 2.0 * H)
 
 
 def _reference_stiffness(arm):
@@ -75,7 +75,7 @@ def test_exit_moment_is_the_plain_numpy_formula(sleeve_arm):
 
 
 def test_locked_step_is_the_mj_step_loop():
-    arm = ArmModel(ArmParams.from_load_ratio(3.0), n_elements=8, slide="locked", clamp_control="position")
+    arm = ArmModel(ArmParams.from_load_ratio(3.0), backend=None, n_elements=8, slide="locked", clamp_control="position")
     arm.reset(0.0)
     arm.set_clamp_target(2.0)
     arm.step(5)
@@ -100,7 +100,7 @@ def test_sleeve_step_is_the_plain_per_step_update(slide):
     prm = BASE.replace(length=L_MID, tip_mass=TIP_MASS, damping=Damping(1e-2, 5e-3, 0.0))
     runs = []
     for plain in (False, True):
-        arm = ArmModel(prm, n_elements=N_EL, slide=slide, rod_length=L_MAX + 2.0 * H)
+        arm = ArmModel(prm, backend=None, n_elements=N_EL, slide=slide, rod_length=L_MAX + 2.0 * H)
         arm.reset(0.4, length=0.28)
         arm.set_clamp_target(1.2)
         if slide == "feed":

@@ -44,7 +44,7 @@ def load_ratio(ell):
 def feed_arm(zeta=1.0, clamp_control="position", feed_control="position", **kw):
     prm = BASE.replace(length=L_MID, tip_mass=TIP_MASS, damping=Damping(1e-2, 5e-3, zeta))
     return ArmModel(
-        prm, n_elements=N_EL, slide="feed", clamp_control=clamp_control, feed_control=feed_control,
+        prm, backend=None, n_elements=N_EL, slide="feed", clamp_control=clamp_control, feed_control=feed_control,
         rod_length=L_MAX + 2.0 * H, **kw,
     )
 
@@ -159,10 +159,10 @@ def test_feed_mode_configurational_force_applied_or_not_stays_finite():
     (builder._servo_armature: the saturated feed servo chattered between its force limits). Both
     now stay finite for the 8 s. The free sleeve applies it."""
     prm = BASE.replace(length=L_MID, tip_mass=0.1)
-    assert not ArmModel(prm, n_elements=N_EL, slide="feed").apply_configurational_force
+    assert not ArmModel(prm, backend=None, n_elements=N_EL, slide="feed").apply_configurational_force
     assert random_feed_run(apply=False) is None
     assert random_feed_run(apply=True) is None
-    assert ArmModel(prm, n_elements=N_EL, slide="free").apply_configurational_force
+    assert ArmModel(prm, backend=None, n_elements=N_EL, slide="free").apply_configurational_force
 
 
 @pytest.mark.parametrize("field", ["qvel", "qpos"])

@@ -2,7 +2,14 @@
 and sliding sleeve (hold by the feed motor, sudden release)."""
 
 from .clamp import RotationResult, StaticResult, detect_snap, make_clamp_arm, rotate_clamp, static_equilibrium
-from .sleeve import HoldResult, ReleaseResult, hold_in_sleeve, predicted_feed_force, release_in_sleeve
+from .sleeve import (
+    HoldResult,
+    ReleaseResult,
+    hold_in_sleeve,
+    predicted_feed_force,
+    release_in_sleeve,
+    simulated_transition_load,
+)
 
 __all__ = [
     "StaticResult",
@@ -16,4 +23,5 @@ __all__ = [
     "hold_in_sleeve",
     "release_in_sleeve",
     "predicted_feed_force",
+    "simulated_transition_load",
 ]

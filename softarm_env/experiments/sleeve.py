@@ -5,10 +5,12 @@ the clamp hinge angle is pi - alpha. ``p`` = m g l0^2 / B with l0 the outer leng
 release). By default the rod is light (2 % of the tip mass) and its weight is off, as in the
 massless-rod analysis.
 
-How the sleeve is modelled (softarm_env.models.arm): the rod's root rides a slide joint; a
-frictionless channel of transverse springs keeps the inner part straight; the configurational
-force M_e^2 / (2B) of eq. (10.27) acts outwards at the exit, with M_e the moment about the exit of
-the force of the tip mass on the rod end.
+How the sleeve is modelled (softarm_env.models): the rod's root rides a slide joint. On the chain
+rod (the default) the ideal sleeve holds the inner part straight through hinge stiffnesses that
+follow the slide, and its exit element applies M_e^2 / (2B) (eq. 10.27) with M_e the spring torque
+of the exit hinges (models.ideal_sleeve); ``sleeve="rollers"`` is the roller device of ch. 14,
+where the force emerges from frictionless contacts. On the -v0 flex rod a channel of transverse
+springs holds the inner part and M_e is the moment about the exit of the tip mass's force.
 """
 
 from __future__ import annotations
@@ -21,7 +23,14 @@ import numpy as np
 from ..elastica import _elliptic
 from ..models import ArmModel, ArmParams, Damping
 
-__all__ = ["HoldResult", "ReleaseResult", "hold_in_sleeve", "release_in_sleeve", "predicted_feed_force"]
+__all__ = [
+    "HoldResult",
+    "ReleaseResult",
+    "hold_in_sleeve",
+    "release_in_sleeve",
+    "predicted_feed_force",
+    "simulated_transition_load",
+]
 
 
 def _check(name, value, lo=None, hi=None):
@@ -211,3 +220,41 @@ def release_in_sleeve(
         outcome=outcome,
         out_of_plane=oop / ell0,
     )
+
+
+def simulated_transition_load(alpha, damping_ratio=0.04, rel_tol=0.01, sleeve="ideal", *, p_range=(0.2, 40.0),
+                              n_scan=24, **model_kwargs):
+    r"""The load p above which every simulated release from straight at rest ejects (thesis sec. 13.2).
+
+    The MuJoCo counterpart of ``softarm_env.elastica.transition_load``: alpha [rad] is the sleeve
+    inclination from the upward vertical (Part II convention), p = m g l0^2 / B, and the only
+    damping is the tip damper of eq. (12.3) with ratio ``damping_ratio``. At small inclinations
+    (alpha <= 20 deg) the release map has ejection windows below p_tr, so the search is bracketed
+    as the analytical one: ``release_in_sleeve`` is run on ``n_scan`` loads spaced geometrically
+    over ``p_range``, then the highest change from a non-ejecting to an ejecting load is bisected
+    until the bracket is narrower than ``rel_tol`` of its upper end, which is returned. No result
+    of the analysis enters the search. ``sleeve`` and ``model_kwargs`` go to the model
+    (``backend="chain"`` by default). Raises ValueError if the scan finds no such change.
+    """
+    _check("alpha", alpha, 0.0, math.pi / 2)
+    _check("rel_tol", rel_tol, 1e-6, 0.5)
+    lo_p, hi_p = (_check("p_range", float(v), 1e-6, None) for v in p_range)
+    if not lo_p < hi_p:
+        raise ValueError(f"p_range must be increasing, got {p_range!r}")
+    if not (isinstance(n_scan, int) and n_scan >= 2):
+        raise ValueError(f"n_scan must be an integer >= 2, got {n_scan!r}")
+    model_kwargs.setdefault("backend", "chain")
+
+    def ejects(p):
+        return release_in_sleeve(p, alpha, damping_ratio, sleeve=sleeve, **model_kwargs).outcome == "ejection"
+
+    loads = np.geomspace(lo_p, hi_p, n_scan)
+    outcomes = [ejects(float(p)) for p in loads]
+    changes = [i for i in range(n_scan - 1) if not outcomes[i] and outcomes[i + 1]]
+    if not changes or not all(outcomes[changes[-1] + 1 :]):
+        raise ValueError(f"no injection-to-ejection change above which all releases eject in p_range {p_range!r}")
+    lo, hi = float(loads[changes[-1]]), float(loads[changes[-1] + 1])
+    while hi - lo > rel_tol * hi:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if ejects(mid) else (mid, hi)
+    return hi
