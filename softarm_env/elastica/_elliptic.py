@@ -51,16 +51,34 @@ d alpha / d psi_l = eta(0) vanishes exactly at a fold.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 from scipy import integrate, optimize, special
 
-TWO_PI = 2.0 * np.pi
+TWO_PI = 2.0 * math.pi
+
+#: P/Pcr over which the rotating-clamp closed form, evaluated with scipy.special, holds to ~5e-11
+#: (lengths / l, angles in rad; checked against 60-digit arithmetic). Below it the tip position,
+#: a difference of elliptic functions at K and K - omega_l divided by omega_l, loses digits as
+#: ~5e-15 / omega_l (3e-11 at the lower end). Above it the tip angles of the stable branch reach
+#: 1 - m < 1e-10, where ``ellipj`` switches to an expansion to first order in 1 - m that is wrong
+#: near u = -K, i.e. near the fold: at P/Pcr = 250 the tip is off by 2e-7 l.
+LOAD_RATIO_RANGE = (1e-8, 200.0)
+
+#: Largest |clamp angle| [rad] accepted where the branch is 2 pi periodic: reducing alpha by
+#: 2 pi j in double precision costs j * 2.4e-16 rad (TWO_PI is not 2 pi), 4e-13 rad at this bound.
+MAX_ABS_ANGLE = 1e4
 
 # Below this distance from the straight configurations psi_l = 0, 2 pi the parameter m rounds to 1
 # and K(m) is infinite; the rod is then straight along the force to machine precision.
 _STRAIGHT_EPS = 1e-12
+
+
+def omega_of(load_ratio: float) -> float:
+    """omega_l = l sqrt(P/B) = (pi/2) sqrt(P/Pcr), from Pcr = pi^2 B / (4 l^2) (thesis eq. 4.2)."""
+    return 0.5 * math.pi * math.sqrt(load_ratio)
 
 
 def _reduce(psi_l):

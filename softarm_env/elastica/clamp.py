@@ -16,6 +16,11 @@ its force frame is our fixed frame, x right, y up, origin at the clamp, and omeg
   alpha(psi_l) (the fold alpha_s = alpha(psi_s), snap-back) when P > Pcr, the whole line when P <= Pcr;
 * the branch the rod snaps onto is its mirror image (alpha -> 2 pi - alpha, x -> -x), i.e. the same
   branch shifted by 2 pi: psi_l in (2 pi - psi_s, 2 pi + psi_s).
+
+Valid inputs: P/Pcr in ``LOAD_RATIO_RANGE`` = [1e-8, 200], where the closed form holds to ~5e-11
+(``snap_angle`` alone takes any P/Pcr > 1, through its large-load asymptote), and clamp angles
+|alpha| <= ``MAX_ABS_ANGLE`` = 1e4 rad. Numbers are ints or floats; anything else, and any value
+out of range, is a ValueError naming the parameter.
 """
 
 from __future__ import annotations
@@ -27,41 +32,25 @@ import numpy as np
 from scipy import optimize
 
 from . import _elliptic
-
-TWO_PI = 2.0 * math.pi
+from ._checks import integer, real
+from ._elliptic import LOAD_RATIO_RANGE, MAX_ABS_ANGLE, TWO_PI, omega_of
+from .clamp_fast import MAX_LOAD_RATIO as FAST_MAX_LOAD_RATIO
+from .clamp_fast import stable_branch_state
 
 # Tip angles below this are the straight hanging rod as far as the fold search is concerned.
 _PSI_MIN = 1e-10
 
 
-def omega_of(load_ratio: float) -> float:
-    """omega_l = l sqrt(P/B) = (pi/2) sqrt(P/Pcr) (from Pcr = pi^2 B / (4 l^2))."""
-    return 0.5 * math.pi * math.sqrt(load_ratio)
-
-
-def check_load_ratio(load_ratio, *, above_critical: bool = False) -> float:
-    """Validate P/Pcr: a finite number > 0 (> 1 when a snap-back is asked for)."""
-    try:
-        value = float(load_ratio)
-    except (TypeError, ValueError):
-        raise ValueError(f"load_ratio must be a real number > 0, got {load_ratio!r}") from None
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"load_ratio = P/Pcr must be finite and > 0, got {load_ratio!r}")
-    if above_critical and value <= 1.0:
-        raise ValueError(
-            f"load_ratio must be > 1 (only loads above Pcr snap back); got {value!r}"
-        )
-    return value
+def check_load_ratio(load_ratio, *, above_critical: bool = False, high: float = LOAD_RATIO_RANGE[1]) -> float:
+    """Validate P/Pcr: a real number in LOAD_RATIO_RANGE (up to ``high``), > 1 for a snap-back."""
+    r = real("load_ratio", load_ratio, LOAD_RATIO_RANGE[0], high)
+    if above_critical and r <= 1.0:
+        raise ValueError(f"load_ratio must be > 1 (only loads above Pcr snap back); got {r!r}")
+    return r
 
 
 def _check_alpha(alpha) -> float:
-    try:
-        value = float(alpha)
-    except (TypeError, ValueError):
-        raise ValueError(f"alpha must be a real number [rad], got {alpha!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"alpha must be finite [rad], got {alpha!r}")
-    return value
+    return real("alpha", alpha, -MAX_ABS_ANGLE, MAX_ABS_ANGLE)
 
 
 def fold_tip_angle(load_ratio: float) -> float:
@@ -100,13 +89,33 @@ def _fold_tip_angle_cached(r: float) -> float:
 
 
 def snap_angle(load_ratio) -> float:
-    """Snap-back clamp angle alpha_s [rad] of the stable branch from alpha = 0 (thesis Fig. 4.2).
+    r"""Snap-back clamp angle alpha_s [rad] of the stable branch from alpha = 0 (thesis Fig. 4.2).
 
     alpha_s = alpha(psi_s), the fold (first local maximum) of the clamp angle along the equilibrium
-    path; defined for load_ratio = P/Pcr > 1, with alpha_s in (pi, 2 pi) and alpha_s -> pi as
-    P -> Pcr+.
+    path (eq. 4.2 solved for alpha); defined for load_ratio = P/Pcr > 1, any finite value. alpha_s
+    lies in (pi, 2 pi]: it tends to pi as P -> Pcr+ and to 2 pi as P -> infinity, where it rounds
+    to 2 pi for P/Pcr > ~2300.
+
+    Up to P/Pcr = 200 (the end of ``LOAD_RATIO_RANGE``) it is the closed form at the fold. Beyond,
+    the fold tip angle psi_s ~ e^(-omega_l / 2) underflows for large loads and scipy's Jacobi
+    functions lose accuracy (see ``LOAD_RATIO_RANGE``), so the large-load asymptote is used.
+    Derivation: with v = 2 K(m) - omega_l, sn(K - omega_l) = -cd(v), so eq. 3.9 inverted gives
+    2 pi - alpha = 2 arccos(cos(psi_l/2) cd(v)), and exactly
+    1 - cos(psi_l/2) cd(v) = m1 / (dn(v) (dn(v) + cos(psi_l/2) cn(v))), m1 = sin^2(psi_l/2).
+    As m1 -> 0 at fixed v, cn(v), dn(v) -> sech(v) and K = ln(4 / sqrt(m1)) + O(m1 ln m1), so
+
+        2 pi - alpha = 2 sqrt(m1) cosh(v) = 4 e^(-omega_l/2) (e^(v/2) + e^(-3v/2)),
+
+    whose minimum over v (the fold, e^(2v) = 3) is
+
+        alpha_s = 2 pi - 16 * 3^(-3/4) * e^(-omega_l / 2),   omega_l = (pi/2) sqrt(P/Pcr),
+
+    with relative error ~omega_l e^(-omega_l) in 2 pi - alpha_s: 6e-13 rad at P/Pcr = 200 (that
+    is also the closed form's error there), falling below the rounding of 2 pi by P/Pcr = 280.
     """
-    r = check_load_ratio(load_ratio, above_critical=True)
+    r = check_load_ratio(load_ratio, above_critical=True, high=math.inf)
+    if r > LOAD_RATIO_RANGE[1]:
+        return TWO_PI - 16.0 * 3.0**-0.75 * math.exp(-0.5 * omega_of(r))
     return float(_elliptic.clamp_angle(omega_of(r), fold_tip_angle(r)))
 
 
@@ -145,9 +154,7 @@ class Equilibrium:
 
     def shape(self, n: int = 101) -> np.ndarray:
         """Rod axis at n equally spaced arc lengths s/l in [0, 1]: array (n, 2) of (x/l, y/l)."""
-        n = int(n)
-        if n < 2:
-            raise ValueError(f"n must be an integer >= 2, got {n}")
+        n = integer("n", n, 2)
         x, y, _ = _elliptic.shape(self._omega_l, self.tip_angle, np.linspace(0.0, 1.0, n))
         return np.column_stack([x, y])
 
@@ -221,7 +228,7 @@ def _equilibrium(r: float, alpha: float, psi_l: float, index: int | None = None)
 def stable_tip_angle(load_ratio, alpha) -> float:
     """Tip angle psi_l [rad] of the stable-branch equilibrium at clamp angle alpha (exact, Brent).
 
-    Valid alpha: |alpha| <= alpha_s for P/Pcr > 1, any real alpha for P/Pcr <= 1.
+    Valid alpha: |alpha| <= alpha_s for P/Pcr > 1, |alpha| <= MAX_ABS_ANGLE = 1e4 for P/Pcr <= 1.
     """
     r = check_load_ratio(load_ratio)
     a = _check_alpha(alpha)
@@ -258,8 +265,9 @@ def stable_equilibrium(load_ratio, alpha) -> Equilibrium:
 
     Parameters
     ----------
-    load_ratio : P/Pcr > 0.
-    alpha : clamp angle [rad]; |alpha| <= alpha_s when P/Pcr > 1 (ValueError past the fold).
+    load_ratio : P/Pcr in LOAD_RATIO_RANGE = [1e-8, 200].
+    alpha : clamp angle [rad]; |alpha| <= alpha_s when P/Pcr > 1 (ValueError past the fold), else
+        |alpha| <= 1e4.
 
     Returns
     -------
@@ -387,13 +395,12 @@ class Trajectory:
 
 
 def compass_trajectory(load_ratio, n: int = 361) -> Trajectory:
-    """Tip trajectory over the stable branch, n samples (alpha in [0, 2 pi) or [0, alpha_s])."""
-    from .clamp_fast import stable_branch_state  # exact to ~1e-12 (Newton on the closed form)
+    """Tip trajectory over the stable branch, n >= 2 samples (alpha in [0, 2 pi) or [0, alpha_s]).
 
-    r = check_load_ratio(load_ratio)
-    n = int(n)
-    if n < 2:
-        raise ValueError(f"n must be an integer >= 2, got {n}")
+    Solved by ``stable_branch_state``, so load_ratio lies in [1e-8, 25], the range of its tables.
+    """
+    r = check_load_ratio(load_ratio, high=FAST_MAX_LOAD_RATIO)
+    n = integer("n", n, 2)
     if r > 1.0:
         alpha = np.linspace(0.0, snap_angle(r), n)
     else:

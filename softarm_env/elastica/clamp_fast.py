@@ -35,12 +35,13 @@ import numpy as np
 from scipy import special
 
 from . import _elliptic
-from .clamp import omega_of
+from ._checks import real, reals
+from ._elliptic import LOAD_RATIO_RANGE, MAX_ABS_ANGLE, TWO_PI, omega_of
 
-TWO_PI = 2.0 * math.pi
 PI = math.pi
 
-#: Largest load ratio the tables cover (the elliptic solution itself has no limit).
+#: Largest load ratio the tables cover; the smallest is LOAD_RATIO_RANGE[0], as for the closed form.
+MIN_LOAD_RATIO = LOAD_RATIO_RANGE[0]
 MAX_LOAD_RATIO = 25.0
 _N_LOW_ROWS, _N_HIGH_ROWS, _N_COLS = 65, 193, 129
 _PSI_FLOOR = 1e-12  # below it m rounds to 1: the rod is straight to machine precision
@@ -328,16 +329,14 @@ def _tables() -> _Tables:
 
 
 def snap_angle_fast(load_ratio):
-    """alpha_s [rad] for P/Pcr in (0, 25] (inf for P/Pcr <= 1, where the branch has no fold).
+    """alpha_s [rad] for P/Pcr in [1e-8, 25] (inf for P/Pcr <= 1, where the branch has no fold).
 
     For P > Pcr it is the exact clamp angle at the tabulated fold tip angle psi_s (interpolation
     error ~1e-7): alpha is stationary there, so this is alpha_s to ~|alpha''| 1e-14 and never above
     it, and ``stable_branch_state(r, snap_angle_fast(r))`` is always valid.
     """
+    r = reals("load_ratio", load_ratio, MIN_LOAD_RATIO, MAX_LOAD_RATIO)
     t = _tables()
-    r = np.asarray(load_ratio, float)
-    if not (np.all(r > 0.0) and np.all(r <= MAX_LOAD_RATIO)):
-        raise ValueError(f"load_ratio must lie in (0, {MAX_LOAD_RATIO}] (no NaN), got {load_ratio!r}")
     rs = np.maximum(r, 1.0)
     psi_s = np.minimum(_cubic_1d(t.psi_s, np.sqrt(rs - 1.0) * t.high_scale), PI)
     alpha_s = _fused(0.5 * PI * np.sqrt(rs), psi_s)[0]
@@ -361,10 +360,10 @@ def _check_branch(branch):
 
 
 def _state_scalar(r: float, alpha: float, branch: str):
-    if not 0.0 < r <= MAX_LOAD_RATIO:  # False for NaN
-        raise ValueError(f"load_ratio must lie in (0, {MAX_LOAD_RATIO}] for the fast path, got {r!r}")
-    if not math.isfinite(alpha):
-        raise ValueError(f"alpha must be finite [rad], got {alpha!r}")
+    if not MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO:  # False for NaN
+        raise ValueError(f"load_ratio must lie in [{MIN_LOAD_RATIO}, {MAX_LOAD_RATIO}] for the fast path, got {r!r}")
+    if not abs(alpha) <= MAX_ABS_ANGLE:
+        raise ValueError(f"alpha must be finite and in [-{MAX_ABS_ANGLE}, {MAX_ABS_ANGLE}] rad, got {alpha!r}")
     t = _tables()
     a = alpha - TWO_PI if branch == "mirrored" else alpha
     neg = a < 0.0
@@ -417,8 +416,8 @@ def stable_branch_state(load_ratio, alpha, branch: str = "primary") -> BranchSta
 
     Parameters
     ----------
-    load_ratio : array_like, P/Pcr in (0, 25].
-    alpha : array_like [rad], clamp angle from the downward vertical, counterclockwise.
+    load_ratio : array_like, P/Pcr in [1e-8, 25] (MIN_LOAD_RATIO, MAX_LOAD_RATIO).
+    alpha : array_like [rad], clamp angle from the downward vertical, counterclockwise, |alpha| <= 1e4.
         ``branch="primary"``: the branch through alpha = 0, valid for |alpha| <= alpha_s(P) when
         P > Pcr and for every alpha when P <= Pcr (2 pi periodic).
         ``branch="mirrored"``: the branch through alpha = 2 pi that the rod snaps onto, valid for
@@ -434,20 +433,20 @@ def stable_branch_state(load_ratio, alpha, branch: str = "primary") -> BranchSta
 
     Raises
     ------
-    ValueError for load_ratio outside (0, 25] or NaN, non-finite alpha, alpha past the fold.
+    ValueError for load_ratio outside [1e-8, 25] or NaN, alpha non-finite, beyond 1e4 rad or past
+    the fold, and for bools or strings in place of numbers.
     """
     _check_branch(branch)
     if np.ndim(load_ratio) == 0 and np.ndim(alpha) == 0:
-        vals = _state_scalar(float(load_ratio), float(alpha), branch)
+        r = real("load_ratio", load_ratio, MIN_LOAD_RATIO, MAX_LOAD_RATIO)
+        vals = _state_scalar(r, real("alpha", alpha, -MAX_ABS_ANGLE, MAX_ABS_ANGLE), branch)
         return BranchState(*(np.asarray(v) for v in vals))
-    r, a = np.broadcast_arrays(np.asarray(load_ratio, float), np.asarray(alpha, float))
+    r, a = np.broadcast_arrays(
+        reals("load_ratio", load_ratio, MIN_LOAD_RATIO, MAX_LOAD_RATIO), reals("alpha", alpha, -MAX_ABS_ANGLE, MAX_ABS_ANGLE)
+    )
     shape = r.shape
     r = r.ravel()
     alpha_in = a.ravel()
-    if not (np.all(r > 0.0) and np.all(r <= MAX_LOAD_RATIO)):  # False for NaN too
-        raise ValueError(f"load_ratio must lie in (0, {MAX_LOAD_RATIO}] for the fast path (no NaN)")
-    if not np.all(np.isfinite(alpha_in)):
-        raise ValueError("alpha must be finite [rad]")
     t = _tables()
     a = alpha_in - TWO_PI if branch == "mirrored" else alpha_in
     # Fold the problem onto alpha in [0, pi] (P <= Pcr) or [0, alpha_s] (P > Pcr).
@@ -520,7 +519,7 @@ def primary_tip_or_none(load_ratio: float, alpha: float):
     closed form to |d psi_l| < 1e-12), for use inside ``env.step``: no BranchState of 0-d arrays
     is built, and an alpha beyond the tabulated fold (|alpha| > alpha_s + 1e-6, which raises
     there) returns None without building an exception. ValueError for load_ratio outside
-    (0, 25] or non-finite alpha, as ``stable_branch_state``.
+    [1e-8, 25] or alpha non-finite or beyond 1e4 rad, as ``stable_branch_state``.
     """
     r = float(load_ratio)
     a = float(alpha)
@@ -537,14 +536,14 @@ def primary_tip_or_none(load_ratio: float, alpha: float):
 
 
 def tabulated_snap_angle(load_ratio: float) -> float:
-    """alpha_s [rad] of the fast path's table for a scalar P/Pcr in (1, 25] (cubic, ~1e-7 rad; inf at or below 1).
+    """alpha_s [rad] of the fast path's table for a scalar P/Pcr in [1e-8, 25] (cubic, ~1e-7 rad; inf at or below 1).
 
     The value ``stable_branch_state`` first tests an alpha against (it accepts |alpha| <=
     alpha_s + 1e-6 and then checks against the exact fold); ~0.5 us.
     """
     r = float(load_ratio)
-    if not r <= MAX_LOAD_RATIO:
-        raise ValueError(f"load_ratio must lie in (0, {MAX_LOAD_RATIO}] for the fast path, got {load_ratio!r}")
+    if not MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO:
+        raise ValueError(f"load_ratio must lie in [{MIN_LOAD_RATIO}, {MAX_LOAD_RATIO}] for the fast path, got {load_ratio!r}")
     if r <= 1.0:
         return math.inf
     t = _tables()

@@ -20,7 +20,9 @@ import numpy as np
 from scipy import optimize
 
 from . import _elliptic
-from .clamp import TWO_PI, check_load_ratio, fold_tip_angle, omega_of
+from ._checks import real, reals
+from ._elliptic import LOAD_RATIO_RANGE, TWO_PI, omega_of
+from .clamp import check_load_ratio, fold_tip_angle
 
 _N_GRID = 801
 
@@ -144,9 +146,7 @@ def radial_reach(load_ratio, phi) -> RadialReach:
     phi must lie in [0, pi] for P/Pcr <= 1 and in [0, phi_max(P/Pcr)] otherwise.
     """
     r = check_load_ratio(load_ratio)
-    phi = float(phi)
-    if not math.isfinite(phi):
-        raise ValueError(f"phi must be finite [rad], got {phi!r}")
+    phi = real("phi", phi)
     out = _radial_reach(r, phi)
     if out is None:
         top = math.pi if r <= 1.0 else phi_max(r)
@@ -252,10 +252,7 @@ def _best_in_interval(objective, lo: float, hi: float):
 
 def optimal_arm(phi) -> OptimalArm:
     """Arm length, reach and clamp angle maximising sqrt(P/Pcr) r(P/Pcr, phi)/l (eq. 5.9), phi in [pi/4, pi]."""
-    try:
-        phi = float(phi)
-    except (TypeError, ValueError):
-        raise ValueError(f"phi must be a real number in [pi/4, pi] rad, got {phi!r}") from None
+    phi = real("phi", phi)
     if not (PHI_RANGE[0] - 1e-12 <= phi <= PHI_RANGE[1] + 1e-12):
         raise ValueError(f"phi must lie in [pi/4, pi] = [{PHI_RANGE[0]!r}, {PHI_RANGE[1]!r}] rad, got {phi!r}")
     phi = min(max(phi, PHI_RANGE[0]), PHI_RANGE[1])
@@ -296,6 +293,9 @@ class ReachingArm:
     error: float
 
 
+#: Arm lengths l sqrt(P/B) = (pi/2) sqrt(P/Pcr) (eq. 5.5) of the load ratios in LOAD_RATIO_RANGE.
+ARM_LENGTH_RANGE = tuple(omega_of(r) for r in LOAD_RATIO_RANGE)
+
 # The psi grid only brackets the crossings that Brent's method then refines: a quarter of the
 # default is enough on the stable branch and makes the inverse ~3x cheaper (it runs at every reset).
 _N_GRID_INVERSE = 201
@@ -310,23 +310,19 @@ def reaching_arm(phi, radius, arm_range) -> ReachingArm:
     The point is reached where rho(l) = radius: rho is unimodal in l with its maximum at the
     optimal arm of eq. (5.9), so there are up to two roots; the shorter one (the lower load ratio,
     further from any snap-back) is returned. Lengths are in units of sqrt(B/P): ``radius`` and
-    ``arm_range`` = (lo, hi) with 0 < lo < hi; phi in [0, pi] rad. Grid scan of rho over 16
+    ``arm_range`` = (lo, hi) with lo < hi inside ARM_LENGTH_RANGE = [1.57e-4, 22.2], the arms
+    whose load ratio lies in ``LOAD_RATIO_RANGE``; phi in [0, pi] rad. Grid scan of rho over 16
     lengths (and a refined maximum, when the band of lengths that reach lies between grid
     points), then Brent's method to 1e-10. If no length in the range reaches the point, the arm
     whose rho comes closest to ``radius`` is returned with its ``error`` > 0 (or the shortest arm,
     if even that one reaches beyond the point).
     """
-    phi, radius = float(phi), float(radius)
-    if not (math.isfinite(phi) and 0.0 <= phi <= math.pi):
-        raise ValueError(f"phi must lie in [0, pi] rad, got {phi!r}")
-    if not (math.isfinite(radius) and radius > 0.0):
-        raise ValueError(f"radius must be a finite length > 0 [sqrt(B/P)], got {radius!r}")
-    try:
-        lo, hi = (float(v) for v in arm_range)
-    except (TypeError, ValueError):
-        raise ValueError(f"arm_range must be a pair (lo, hi) of lengths [sqrt(B/P)], got {arm_range!r}") from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-        raise ValueError(f"arm_range must satisfy 0 < lo < hi [sqrt(B/P)], got {arm_range!r}")
+    phi = real("phi", phi, 0.0, math.pi)
+    radius = real("radius", radius, 0.0, math.inf, low_open=True)
+    ends = reals("arm_range", arm_range, *ARM_LENGTH_RANGE)
+    if ends.shape != (2,) or not ends[0] < ends[1]:
+        raise ValueError(f"arm_range must be a pair (lo, hi) of lengths [sqrt(B/P)] with lo < hi, got {arm_range!r}")
+    lo, hi = float(ends[0]), float(ends[1])
 
     def load(arm):
         return (2.0 * arm / math.pi) ** 2

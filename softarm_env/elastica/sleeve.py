@@ -20,6 +20,7 @@ and 0.946 (60 deg) within the thesis's bisection tolerance; it is :data:`DEFAULT
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,9 @@ from .sleeve_release import (
     DEFAULT_TAU_MAX,
     ENERGY_TOLERANCE,
 )
-from .sleeve_static import check_finite, configurational_force, sleeve_equilibrium_load
+from ._checks import flag, real
+from .sleeve_release import MIN_LOAD, check_release_settings
+from .sleeve_static import configurational_force, sleeve_equilibrium_load
 
 OUTCOMES = {_sr.INJECTED: "injection", _sr.LENGTH_OUT: "ejection", _sr.FOLD: "ejection", _sr.TIME_OUT: "undecided"}
 
@@ -83,16 +86,11 @@ class ReleaseResult:
     n_steps: int
 
 
-def _check_release_args(p, alpha, damping_ratio, length_ratio, tau_max, injection_ratio):
-    p = check_finite("p", p, 0.0, None, low_open=True)
-    alpha = check_finite("alpha", alpha, 0.0, np.pi)
-    zeta = check_finite("damping_ratio", damping_ratio, 0.0, None)
-    lout = check_finite("length_ratio", length_ratio, 1.0, None, low_open=True)
-    tmax = check_finite("tau_max", tau_max, 0.0, None, low_open=True)
-    lin = check_finite("injection_ratio", injection_ratio, 0.0, 1.0, low_open=True)
-    if lin >= 1.0:
-        raise ValueError(f"injection_ratio must be in (0, 1), got {lin}")
-    return p, alpha, zeta, lout, tmax, lin
+def _check_release_args(p, alpha, damping_ratio, length_ratio, tau_max, injection_ratio, rtol):
+    p = real("p", p, MIN_LOAD, math.inf)
+    alpha = real("alpha", alpha, 0.0, np.pi)
+    zeta = real("damping_ratio", damping_ratio, 0.0, math.inf)
+    return (p, alpha, zeta, *check_release_settings(length_ratio, tau_max, injection_ratio, rtol))
 
 
 def _run_one(prm, *, lam_in, lam_out, t_max, max_step, rtol, switching, T, ell0, g):
@@ -162,7 +160,7 @@ def simulate_release(
 
     Parameters
     ----------
-    p : float > 0, m g ell0^2 / B.
+    p : float >= 1e-6 (MIN_LOAD), m g ell0^2 / B.
     alpha : float [rad] in [0, pi], sleeve inclination from the upward vertical (for alpha > pi/2
         gravity pulls the rod out and it is always ejected).
     damping_ratio : float >= 0, zeta (default 0.04, identified from the thesis's p_tr values).
@@ -171,17 +169,22 @@ def simulate_release(
     injection_ratio : float in (0, 1): the release counts as an injection when lambda reaches it
         (outcome maps are unchanged between 0.01 and 0.1; 0.2 misses rebounds at 15 deg).
     max_step : float, largest time step in tau (controls the sampling of the returned arrays).
-    rtol : relative tolerance of the Dormand-Prince integrator (absolute: rtol/100 in ell0 units).
+    rtol : float in (0, 0.1], relative tolerance of the Dormand-Prince integrator (absolute:
+        rtol/100 in ell0 units).
     small_displacement_regime : use eqs. (12.6)-(12.9) while |y_bar| < ell/200 (as the thesis does).
 
     Returns
     -------
     :class:`ReleaseResult`.
     """
-    p, alpha, zeta, lout, tmax, lin = _check_release_args(p, alpha, damping_ratio, length_ratio, tau_max, injection_ratio)
+    p, alpha, zeta, lout, tmax, lin, rtol = _check_release_args(
+        p, alpha, damping_ratio, length_ratio, tau_max, injection_ratio, rtol
+    )
+    max_step = real("max_step", max_step, 0.0, math.inf, low_open=True)
+    small_displacement_regime = flag("small_displacement_regime", small_displacement_regime)
     one = np.ones(1)
     prm = _sr._Params(one / p, one, one, np.cos(alpha) * one, np.sin(alpha) * one, zeta * one)
-    out = _run_one(prm, lam_in=lin, lam_out=lout, t_max=tmax, max_step=float(max_step), rtol=rtol,
+    out = _run_one(prm, lam_in=lin, lam_out=lout, t_max=tmax, max_step=max_step, rtol=rtol,
                    switching=small_displacement_regime, T=1.0, ell0=1.0, g=1.0)
     return ReleaseResult(p=p, alpha=alpha, damping_ratio=zeta, **out)
 
@@ -208,16 +211,18 @@ def simulate_release_physical(
     compared (the scaling law). ``total_length`` defaults to DEFAULT_LENGTH_RATIO * ell0, ``t_max``
     [s] to DEFAULT_TAU_MAX * sqrt(ell0 / g), ``max_step`` [s] to 0.01 sqrt(ell0 / g).
     """
-    m = check_finite("mass", mass, 0.0, None, low_open=True)
-    g = check_finite("gravity", gravity, 0.0, None, low_open=True)
-    B = check_finite("bending_stiffness", bending_stiffness, 0.0, None, low_open=True)
-    ell0 = check_finite("initial_length", initial_length, 0.0, None, low_open=True)
+    m = real("mass", mass, 0.0, math.inf, low_open=True)
+    g = real("gravity", gravity, 0.0, math.inf, low_open=True)
+    B = real("bending_stiffness", bending_stiffness, 0.0, math.inf, low_open=True)
+    ell0 = real("initial_length", initial_length, 0.0, math.inf, low_open=True)
     T = np.sqrt(ell0 / g)
-    l_tot = DEFAULT_LENGTH_RATIO * ell0 if total_length is None else check_finite("total_length", total_length, ell0, None, low_open=True)
-    t_max = DEFAULT_TAU_MAX * T if t_max is None else t_max
-    max_step = 0.01 * T if max_step is None else max_step
+    l_tot = DEFAULT_LENGTH_RATIO * ell0 if total_length is None else real("total_length", total_length, ell0, math.inf, low_open=True)
+    t_max = DEFAULT_TAU_MAX * T if t_max is None else real("t_max", t_max, 0.0, math.inf, low_open=True)
+    max_step = 0.01 * T if max_step is None else real("max_step", max_step, 0.0, math.inf, low_open=True)
     p = m * g * ell0**2 / B
-    p, alpha, zeta, lout, tmax, lin = _check_release_args(p, alpha, damping_ratio, l_tot / ell0, t_max / T, injection_ratio)
+    p, alpha, zeta, lout, tmax, lin, rtol = _check_release_args(
+        p, alpha, damping_ratio, l_tot / ell0, t_max / T, injection_ratio, rtol
+    )
     one = np.ones(1)
     prm = _sr._Params(B / m * one, g * one, ell0 * one, np.cos(alpha) * one, np.sin(alpha) * one, zeta * one)
     out = _run_one(prm, lam_in=lin, lam_out=lout, t_max=float(t_max), max_step=float(max_step), rtol=rtol,

@@ -31,7 +31,9 @@ import numpy as np
 
 from . import sleeve_release as _sr
 from .sleeve_release import DEFAULT_DAMPING_RATIO, DEFAULT_INJECTION_RATIO, DEFAULT_LENGTH_RATIO, DEFAULT_TAU_MAX
-from .sleeve_static import check_finite, sleeve_equilibrium_load
+from ._checks import flag, integer, real, reals
+from .sleeve_release import MIN_LOAD, check_release_settings
+from .sleeve_static import sleeve_equilibrium_load
 
 # A batch smaller than this runs in-process: the pool's start-up costs more than it saves.
 _PARALLEL_MIN_MEMBERS = 48
@@ -128,13 +130,12 @@ def release_map(alphas, ps, damping_ratio=DEFAULT_DAMPING_RATIO, *, length_ratio
     -------
     :class:`ReleaseMap`; ``ejected`` has shape (len(alphas), len(ps)).
     """
-    alphas = np.atleast_1d(np.asarray(alphas, dtype=float))
-    ps = np.atleast_1d(np.asarray(ps, dtype=float))
-    for a in alphas:
-        check_finite("alpha", a, 0.0, math.pi)
-    for p in ps:
-        check_finite("p", p, 0.0, None, low_open=True)
-    zeta = check_finite("damping_ratio", damping_ratio, 0.0, None)
+    alphas = np.atleast_1d(reals("alphas", alphas, 0.0, math.pi))
+    ps = np.atleast_1d(reals("ps", ps, MIN_LOAD, math.inf))
+    zeta = real("damping_ratio", damping_ratio, 0.0, math.inf)
+    check_release_settings(length_ratio, tau_max, injection_ratio, integration_rtol)
+    processes = _check_processes(processes)
+    progress = flag("progress", progress)
     A, P = np.meshgrid(alphas, ps, indexing="ij")
     codes, resid = release_codes(P, A, zeta, length_ratio=length_ratio, tau_max=tau_max,
                                  injection_ratio=injection_ratio, processes=processes, progress=progress,
@@ -156,9 +157,13 @@ class TransitionResult:
     samples: list = field(default_factory=list)  # (p, ejected) of every release run
 
 
+def _check_processes(processes):
+    return None if processes is None else integer("processes", processes, 1)
+
+
 def _check_alpha_zeta(alpha, damping_ratio):
-    a = check_finite("alpha", alpha, 0.0, 0.5 * math.pi)
-    z = check_finite("damping_ratio", damping_ratio, 0.0, None)
+    a = real("alpha", alpha, 0.0, 0.5 * math.pi)
+    z = real("damping_ratio", damping_ratio, 0.0, math.inf)
     return a, z
 
 
@@ -245,11 +250,13 @@ def transition_loads(alphas, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, 
 
     Returns a list of :class:`TransitionResult`, one per alpha.
     """
-    alphas = [float(a) for a in np.atleast_1d(alphas)]
+    alphas = np.atleast_1d(reals("alpha", alphas, 0.0, 0.5 * math.pi)).tolist()
     checked = [_check_alpha_zeta(a, damping_ratio) for a in alphas]
-    zeta = checked[0][1] if checked else check_finite("damping_ratio", damping_ratio, 0.0, None)
-    rtol = check_finite("rtol", rtol, 0.0, 0.1, low_open=True)
-    scan_step = check_finite("scan_step", scan_step, 0.0, 0.1, low_open=True)
+    zeta = checked[0][1] if checked else real("damping_ratio", damping_ratio, 0.0, math.inf)
+    rtol = real("rtol", rtol, 0.0, 0.1, low_open=True)
+    scan_step = real("scan_step", scan_step, 0.0, 0.1, low_open=True)
+    check_release_settings(length_ratio, tau_max, injection_ratio, integration_rtol)
+    processes = _check_processes(processes)
     kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
               rtol=integration_rtol)
     searches = [_transition_search(a, zeta, rtol, scan_step) for a, _ in checked]
@@ -298,6 +305,11 @@ def lowest_ejecting_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, p_min=No
     Returns ``inf`` at alpha = 0 (never ejects) and 0 at alpha = pi/2 (always ejects).
     """
     alpha, zeta = _check_alpha_zeta(alpha, damping_ratio)
+    rtol = real("rtol", rtol, 0.0, 0.1, low_open=True)
+    scan_step = real("scan_step", scan_step, 0.0, 0.1, low_open=True)
+    check_release_settings(length_ratio, tau_max, injection_ratio, integration_rtol)
+    processes = _check_processes(processes)
+    progress = flag("progress", progress)
     if alpha == 0.0:
         return math.inf
     if alpha == 0.5 * math.pi:
@@ -309,8 +321,8 @@ def lowest_ejecting_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, p_min=No
     kw["rtol"] = integration_rtol
     if p_min is None:
         p_min = max(0.5 * sleeve_equilibrium_load(alpha), 0.01)
-    p_min = check_finite("p_min", p_min, 0.0, None, low_open=True)
-    p_max = check_finite("p_max", p_max, p_min, None, low_open=True)
+    p_min = real("p_min", p_min, MIN_LOAD, math.inf)
+    p_max = real("p_max", p_max, p_min, math.inf, low_open=True)
     n = int(math.ceil(math.log(p_max / p_min) / math.log1p(scan_step)))
     ps = p_min * (1.0 + scan_step) ** np.arange(n + 1)
     ej = _ejects(release_codes(ps, alpha, zeta, progress=progress, desc="ejection scan", **kw)[0])

@@ -59,11 +59,13 @@ than its slowest member).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import sleeve_family
+from ._checks import real
 
 SMALL_REGIME_RATIO = 1.0 / 200.0  # eq. (12.6)
 DEFAULT_DAMPING_RATIO = 0.04
@@ -71,6 +73,9 @@ DEFAULT_LENGTH_RATIO = 3.0
 DEFAULT_INJECTION_RATIO = 0.05
 DEFAULT_TAU_MAX = 100.0
 ENERGY_TOLERANCE = 2e-4  # eq. (12.16)
+#: Smallest load p = m g ell0^2 / B released: the rod's bending period scales as sqrt(p) in tau,
+#: so below it one release takes millions of steps, and as p -> 0 the force scale B/m overflows.
+MIN_LOAD = 1e-6
 
 # Dormand-Prince 5(4) (Dormand & Prince 1980) with Shampine's dense output, as in scipy's RK45.
 # (The right-hand side does not depend on time, so the nodes c_i are not needed.)
@@ -99,6 +104,15 @@ _P = np.array(
 # Termination codes.
 RUNNING, INJECTED, LENGTH_OUT, FOLD, TIME_OUT = 0, 1, 2, 3, 4
 TERMINATION_NAMES = {INJECTED: "injection", LENGTH_OUT: "length_ratio", FOLD: "fold", TIME_OUT: "tau_max"}
+
+
+def check_release_settings(length_ratio, tau_max, injection_ratio, rtol):
+    """Validate the stopping criteria and the tolerance of a release; returns them as floats."""
+    lout = real("length_ratio", length_ratio, 1.0, math.inf, low_open=True)
+    tmax = real("tau_max", tau_max, 0.0, math.inf, low_open=True)
+    lin = real("injection_ratio", injection_ratio, 0.0, 1.0, low_open=True, high_open=True)
+    tol = real("rtol", rtol, 0.0, 0.1, low_open=True)
+    return lout, tmax, lin, tol
 
 
 @dataclass

@@ -11,23 +11,9 @@ import math
 import numpy as np
 from scipy import special
 
+from ._checks import real, reals
+
 K_HALF = float(special.ellipk(0.5))  # K(m = 1/2) = 1.8540746773013719
-
-
-def check_finite(name, value, low=None, high=None, low_open=False):
-    """Validate a scalar parameter; raise ValueError naming it and its valid range."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
-    rng = f"{'(' if low_open else '['}{low if low is not None else '-inf'}, {high if high is not None else 'inf'}]"
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite and in {rng}, got {value!r}")
-    if low is not None and (v < low or (low_open and v == low)):
-        raise ValueError(f"{name} must be in {rng}, got {v!r}")
-    if high is not None and v > high:
-        raise ValueError(f"{name} must be in {rng}, got {v!r}")
-    return v
 
 
 def configurational_force(moment, bending_stiffness):
@@ -46,11 +32,14 @@ def configurational_force(moment, bending_stiffness):
     -------
     float or ndarray [N], the outward force magnitude (>= 0).
     """
-    b = check_finite("bending_stiffness", bending_stiffness, 0.0, None, low_open=True)
-    m = np.asarray(moment, dtype=float)
-    if not np.all(np.isfinite(m)):
-        raise ValueError("moment must be finite")
+    b = real("bending_stiffness", bending_stiffness, 0.0, math.inf, low_open=True)
+    m = reals("moment", moment)
     out = m * m / (2.0 * b)
+    if not np.all(np.isfinite(out)):
+        raise ValueError(
+            f"moment^2 / (2 bending_stiffness) overflows a float for moment up to {np.max(np.abs(m))!r} N m "
+            f"and bending_stiffness = {b!r} N m^2"
+        )
     return float(out) if out.ndim == 0 else out
 
 
@@ -80,7 +69,7 @@ def sleeve_equilibrium_load(alpha):
     -------
     float, p_eq = m g ell0^2 / B.
     """
-    a = check_finite("alpha", alpha, 0.0, 0.5 * np.pi)
+    a = real("alpha", alpha, 0.0, 0.5 * np.pi)
     s = min(math.sqrt(2.0) * math.sin(0.5 * a), 1.0)
     omega = K_HALF - float(special.ellipkinc(math.asin(s), 0.5))
     return max(omega, 0.0) ** 2
