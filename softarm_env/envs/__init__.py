@@ -2,27 +2,62 @@
 
 ``register_envs()`` registers the ids below with Gymnasium through entry-point strings, so it
 imports neither mujoco nor the environment modules (``import softarm_env`` stays cheap). It is
-idempotent. ``gym.make("softarm_env:SoftArmCatapult-v0")`` works too: Gymnasium imports
+idempotent. ``gym.make("softarm_env:SoftArmCatapult-v1")`` works too: Gymnasium imports
 ``softarm_env`` first, whose ``__init__`` calls ``register_envs()``.
+
+Versions (Gymnasium's convention: a new id for every change of the dynamics or the task):
+
+* ``-v1`` (recommended): the body-chain rod (``backend="chain"`` at its default resolution, the
+  one that meets the accuracy bars), the ideal sleeve for Reach (feed) and Sleeve (free), the
+  observation read after the last physics step, and the task settings the agents were trained on
+  as defaults (``V1_KWARGS``).
+* ``-v0`` (frozen): the flex rod (cable on MuJoCo 3) and its spring channel, bit for bit as the
+  shipped ``-v0`` agents were trained and their rollout digests recorded.
 """
 
 from __future__ import annotations
 
-__all__ = ["ENV_SPECS", "ENV_IDS", "register_envs"]
+__all__ = ["ENV_SPECS", "ENV_IDS", "V1_KWARGS", "register_envs"]
 
-#: id -> (entry point, max_episode_steps). The time limits are the documented episode ends.
+_REACH = "softarm_env.envs.reach:SoftArmReachEnv"
+_CATAPULT = "softarm_env.envs.catapult:SoftArmCatapultEnv"
+_SLEEVE = "softarm_env.envs.sleeve:SoftArmSleeveEnv"
+_V1_ROD = dict(backend="chain", n_elements=None)
+
+#: The registered keyword arguments of the -v1 ids (those that differ from the classes' -v0 defaults).
+V1_KWARGS = {
+    "SoftArmReach-v1": dict(
+        _V1_ROD,
+        sleeve="ideal",
+        # The task the Reach agent solved: mixed workspace / optimal-length targets, the precision
+        # and l* observations, success only with the arm within 5 % of l*.
+        target_mode="mixed",
+        precision_observation=True,
+        optimal_length_tolerance=0.05,
+        optimal_length_observation=True,
+        length_weight=1.0,
+        synchronous_observation=True,
+    ),
+    "SoftArmCatapult-v1": dict(_V1_ROD, synchronous_observation=True),
+    "SoftArmSleeve-v1": dict(_V1_ROD, sleeve="ideal", synchronous_observation=True),
+}
+
+#: id -> (entry point, max_episode_steps, kwargs). The time limits are the documented episode ends.
 ENV_SPECS = {
-    "SoftArmReach-v0": ("softarm_env.envs.reach:SoftArmReachEnv", 200),
-    "SoftArmCatapult-v0": ("softarm_env.envs.catapult:SoftArmCatapultEnv", 300),
-    "SoftArmSleeve-v0": ("softarm_env.envs.sleeve:SoftArmSleeveEnv", 200),
+    "SoftArmReach-v0": (_REACH, 200, {}),
+    "SoftArmCatapult-v0": (_CATAPULT, 300, {}),
+    "SoftArmSleeve-v0": (_SLEEVE, 200, {}),
+    "SoftArmReach-v1": (_REACH, 200, V1_KWARGS["SoftArmReach-v1"]),
+    "SoftArmCatapult-v1": (_CATAPULT, 300, V1_KWARGS["SoftArmCatapult-v1"]),
+    "SoftArmSleeve-v1": (_SLEEVE, 200, V1_KWARGS["SoftArmSleeve-v1"]),
 }
 ENV_IDS = tuple(ENV_SPECS)
 
 
 def register_envs() -> None:
-    """Register SoftArmReach-v0, SoftArmCatapult-v0 and SoftArmSleeve-v0 (no-op if already done)."""
+    """Register the -v0 and -v1 ids of Reach, Catapult and Sleeve (no-op for ids already registered)."""
     from gymnasium.envs.registration import register, registry
 
-    for env_id, (entry_point, steps) in ENV_SPECS.items():
+    for env_id, (entry_point, steps, kwargs) in ENV_SPECS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry_point, max_episode_steps=steps)
+            register(id=env_id, entry_point=entry_point, max_episode_steps=steps, kwargs=dict(kwargs))
