@@ -1,4 +1,4 @@
-"""`softarm bench --quick` works and writes the binding JSON keys with finite values (issue 7).
+"""`softarm bench --quick` works and writes the binding JSON keys with finite values.
 
 Speed is not asserted (that is what the bench reports); the checks are that every part ran, the
 binding keys are there for every env id and case, and the numbers are finite and physically
@@ -43,9 +43,16 @@ def test_binding_keys_finite(quick):
     assert all(v > 0 for v in data["env_overhead_ratio"].values())
     assert all(0.0 <= v < 1.0 for v in data["elastica_fraction"].values())
     assert _finite(data["async_scaling_2"]) and data["async_scaling_2"] > 0
-    if pyelastica_available():
-        assert set(data["pyelastica_speedup"]) == set(CASES)
-    assert all(_finite(v) and v > 0 for v in data["pyelastica_speedup"].values())
+
+
+def test_pyelastica_speedup_for_every_case(quick):
+    _, data = quick
+    if not pyelastica_available():
+        assert data["pyelastica_speedup"] == {}
+        pytest.skip("PyElastica is not installed (the bench extra): no side-by-side comparison")
+    speedups = data["pyelastica_speedup"]
+    assert CASES and set(speedups) == set(CASES), speedups
+    assert all(_finite(v) and v > 0 for v in speedups.values()), speedups
 
 
 def test_physics_curve(quick):
@@ -83,13 +90,13 @@ def test_vector_scaling_says_where_time_goes(quick):
         assert set(configs) == {"sync_1", "sync_2", "async_1", "async_2", "async_spin_2"} | batched, env_id
         for key in batched:
             assert configs[key]["n_envs"] == int(key[-3]) * 2, key
-    if _sb3():
-        assert _finite(data["batched_subprocess_scaling_2"]) and data["batched_subprocess_scaling_2"] > 0
         for key, d in configs.items():
             assert _finite(d["steps_per_s"]) and d["steps_per_s"] > 0, (env_id, key)
             assert _finite(d["worker_step_ms"]) and d["worker_step_ms"] > 0, (env_id, key)
             assert _finite(d["worker_step_cpu_ms"]) and 0 < d["worker_step_cpu_ms"] <= 1.5 * d["worker_step_ms"] + 0.1, (env_id, key)
             assert _finite(d["ipc_ms"]), (env_id, key)
+    if _sb3():
+        assert _finite(data["batched_subprocess_scaling_2"]) and data["batched_subprocess_scaling_2"] > 0
     assert _finite(data["async_spin_scaling_2"]) and data["async_spin_scaling_2"] > 0
     assert _finite(data["gym_async_scaling_2"]) and data["gym_async_scaling_2"] > 0
     # the binding figure is the project's vector env with 2 workers where SB3 is there, else Gymnasium's
