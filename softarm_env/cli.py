@@ -19,7 +19,7 @@ def _demo(args: argparse.Namespace) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")  # headless: matplotlib must never look for a display
     from softarm_env.demo import run_demo
 
-    return run_demo(args.out)
+    return run_demo(args.out, agents_dir=args.agents)
 
 
 def _verify(args: argparse.Namespace) -> int:
@@ -47,6 +47,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="run the shipped agents, write videos and figures")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    demo.add_argument(
+        "--agents",
+        default=None,
+        metavar="DIR",
+        help="folder of the shipped agents, <env id>/model.zip (default: training/models of the checkout, "
+        "else of the current directory, else the agents packaged with softarm_env)",
+    )
     demo.set_defaults(func=_demo)
 
     verify = sub.add_parser("verify", help="MuJoCo experiments against the elastica: figures and errors")

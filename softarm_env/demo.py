@@ -1,10 +1,11 @@
 r"""The main-job demo: the shipped agents in MuJoCo, their videos, the throw against the elastica.
 
-``run_demo(out_dir) -> int`` (wired into ``softarm demo``):
+``run_demo(out_dir, agents_dir=None) -> int`` (wired into ``softarm demo [--agents DIR]``):
 
-1. loads the shipped agents ``training/models/SoftArmCatapult-v0`` and ``.../SoftArmReach-v0``
-   (stable-baselines3 model + VecNormalize statistics + ``config.yml``; see :func:`load_agent`);
-2. runs each for a few seeded episodes in MuJoCo next to the scripted elastica baselines of
+1. finds the shipped agents (:func:`find_agents_dir`) and loads those of ``SoftArmCatapult-v0``,
+   ``SoftArmReach-v0`` and ``SoftArmSleeve-v0`` (stable-baselines3 model + VecNormalize
+   statistics + ``config.yml``; see :func:`load_agent`);
+2. runs each for a few seeded episodes in MuJoCo next to the scripted baselines of
    ``softarm_env.baselines`` (and the rigid-arm throw), and renders one episode of each agent to
    mp4 offscreen (``softarm_env.video``);
 3. writes ``throw_vs_elastica.png``: the agent's throw against the analysis: the clamp angle at
@@ -31,11 +32,13 @@ import numpy as np
 
 __all__ = [
     "MODELS_DIR",
+    "DEMO_ENV_IDS",
+    "PACKAGED_AGENTS_DIR",
+    "find_agents_dir",
     "Agent",
     "load_agent",
     "baseline_policies",
     "evaluate_agent",
-    "frame_for_video",
     "record_agent",
     "throw_trace",
     "simulated_potential_energy",
@@ -45,6 +48,44 @@ __all__ = [
 
 #: Shipped agents of the repository checkout (``training/models/<env id>/``).
 MODELS_DIR = Path(__file__).resolve().parents[1] / "training" / "models"
+
+#: The envs whose shipped agents the demo runs, in order.
+DEMO_ENV_IDS = ("SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0")
+
+
+def _holds_agents(folder):
+    return any((Path(folder) / e / "model.zip").is_file() for e in DEMO_ENV_IDS)
+
+
+#: Where a wheel that packages the agents puts them (``softarm_env/agents/<env id>/``).
+PACKAGED_AGENTS_DIR = Path(__file__).resolve().parent / "agents"
+
+
+def find_agents_dir(agents_dir=None) -> Path:
+    """The folder of shipped agents (``<folder>/<env id>/model.zip``) the demo runs.
+
+    In this order: ``agents_dir`` if given (it must hold agents); the checkout's
+    ``training/models`` (:data:`MODELS_DIR`: a source checkout or an editable install); the
+    ``training/models`` of the current directory (a checkout, with the package installed
+    non-editable elsewhere); the agents packaged in the wheel (:data:`PACKAGED_AGENTS_DIR`).
+    FileNotFoundError, naming ``--agents``, if none holds an agent.
+    """
+    if agents_dir is not None:
+        folder = Path(agents_dir)
+        if not _holds_agents(folder):
+            raise FileNotFoundError(
+                f"--agents {folder}: no agent there; it must hold <env id>/model.zip for one of {', '.join(DEMO_ENV_IDS)}"
+            )
+        return folder
+    candidates = [MODELS_DIR, Path.cwd() / "training" / "models", PACKAGED_AGENTS_DIR]
+    for folder in candidates:
+        if _holds_agents(folder):
+            return folder
+    looked = ", ".join(str(c) for c in candidates)
+    raise FileNotFoundError(
+        f"no shipped agents found (looked in {looked}); pass the folder that holds <env id>/model.zip "
+        "with --agents DIR (training/models of the repository checkout)"
+    )
 
 
 @dataclasses.dataclass
@@ -200,38 +241,16 @@ def evaluate_agent(agent: Agent, episodes=10, seed=1_000_000, with_baselines=Tru
     return out
 
 
-def frame_for_video(env):
-    """Point the fixed side camera at the region the task uses (and speed up software rendering)."""
-    from .video import fast_software_rendering, fit_camera
-
-    u = env.unwrapped
-    if hasattr(u, "ground_y"):  # catapult: the clamp, the throw and the landing
-        ell = u.arm_length
-        fit_camera(env, (-1.6 * ell, 6.5 * ell), (u.ground_y - 0.1 * ell, 1.4 * ell))
-    elif hasattr(u, "length_range"):  # reach: the disc of the longest arm
-        L = u.length_range[1]
-        fit_camera(env, (-1.15 * L, 1.15 * L), (-1.15 * L, 1.15 * L))
-    fast_software_rendering(env)
-
-
 def record_agent(agent: Agent, path, seed=1_000_000, width=512, height=384):
     """Render one seeded episode of ``agent`` to the mp4 ``path``; returns (frames, last info, return).
 
     The default frame size is a multiple of 16 (the H.264 macroblock), so ffmpeg does not resize.
     """
-    from .video import draw_marker, plane_to_pixel, record_episode
+    from .video import record_episode
 
-    env = agent.make_env(render_mode="rgb_array", width=width, height=height, camera_name="side")
-
-    def mark_target(frame, info):  # the model has no target geom: draw the reach target
-        if info is not None and "target" in info:
-            draw_marker(frame, *plane_to_pixel(env, info["target"]))
-        return frame
-
+    env = agent.make_env()
     try:
-        env.reset(seed=int(seed))
-        frame_for_video(env)
-        return record_episode(env, agent, path, seed=seed, annotate=mark_target)
+        return record_episode(env, agent, path, seed=seed, width=width, height=height)
     finally:
         env.close()
 
@@ -422,27 +441,33 @@ def _fmt(v):
     return "-" if v is None else (f"{v:.3f}" if isinstance(v, float) else str(v))
 
 
-def run_demo(out_dir="out/demo", models_dir=None, episodes=5, analytical_figures=True) -> int:
+def run_demo(out_dir="out/demo", agents_dir=None, episodes=5, analytical_figures=True) -> int:
     """The main job: shipped agents, videos, throw-vs-elastica figure, analytical figures, table.
 
-    Writes into ``out_dir``: ``SoftArmCatapult-v0.mp4``, ``SoftArmReach-v0.mp4``,
-    ``throw_vs_elastica.png``, ``demo_results.json`` and the analytical figures. Returns 0, or 1
-    if a shipped agent is missing (the message says how to train it).
+    ``agents_dir``: the folder of shipped agents (default: :func:`find_agents_dir`). Writes into
+    ``out_dir``: ``<env id>.mp4`` for each agent, ``throw_vs_elastica.png``,
+    ``demo_results.json`` and the analytical figures. Returns 0, or 1 if no agent is found (the
+    message says where it looked and names ``--agents``).
     """
     import json
 
     os.environ.setdefault("MPLBACKEND", "Agg")
+    try:
+        models = find_agents_dir(agents_dir)
+    except FileNotFoundError as err:
+        print(f"[demo] {err}", flush=True)
+        return 1
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    models = Path(models_dir) if models_dir is not None else MODELS_DIR
     start = time.perf_counter()
     rows, summary = [], {}
-    for env_id in ("SoftArmCatapult-v0", "SoftArmReach-v0"):
+    print(f"[demo] agents: {models}", flush=True)
+    for env_id in DEMO_ENV_IDS:
         folder = models / env_id
         if not (folder / "model.zip").is_file():
-            print(f"[demo] no shipped agent in {folder}: train one with "
-                  f"`python training/train.py --env {env_id} --algo sac --ship {folder}`")
-            return 1
+            print(f"[demo] {env_id}: no agent in {folder}, skipped (train one with "
+                  f"`python training/train.py --env {env_id} --algo sac --ship {folder}`)", flush=True)
+            continue
         print(f"[demo] {env_id}: loading {folder} ...", flush=True)
         agent = load_agent(folder)
         metrics = evaluate_agent(agent, episodes=episodes)

@@ -1,4 +1,4 @@
-"""Pieces of the demo that need no trained agent: the simulated rod energy against the elastica."""
+"""Pieces of the demo: the simulated rod energy against the elastica, finding and loading the shipped agents."""
 
 from __future__ import annotations
 
@@ -47,3 +47,58 @@ def test_snap_from_energy_on_a_synthetic_trace():
     assert out["energy_release_sim"] == pytest.approx(14.0)
     none = _snap_from_energy(alpha, v, np.ones(101, dtype=bool))
     assert none["snap_angle_sim"] is None
+
+
+def _fake_agent(folder, env_id="SoftArmSleeve-v0"):
+    (folder / env_id).mkdir(parents=True)
+    (folder / env_id / "model.zip").write_bytes(b"")
+    return folder
+
+
+def test_agents_dir_given_explicitly_must_hold_agents(tmp_path):
+    from softarm_env.demo import find_agents_dir
+
+    assert find_agents_dir(_fake_agent(tmp_path / "mine")) == tmp_path / "mine"
+    with pytest.raises(FileNotFoundError, match="--agents"):
+        find_agents_dir(tmp_path)
+
+
+def test_agents_found_in_the_current_checkout_when_the_package_is_installed_elsewhere(tmp_path, monkeypatch):
+    """A non-editable install: the package's own parent holds no training/models."""
+    from softarm_env import demo
+
+    monkeypatch.setattr(demo, "MODELS_DIR", tmp_path / "site-packages" / "training" / "models")
+    monkeypatch.setattr(demo, "PACKAGED_AGENTS_DIR", tmp_path / "site-packages" / "softarm_env" / "agents")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(FileNotFoundError, match="--agents DIR"):
+        demo.find_agents_dir()
+    _fake_agent(tmp_path / "site-packages" / "softarm_env" / "agents")
+    assert demo.find_agents_dir() == demo.PACKAGED_AGENTS_DIR
+    _fake_agent(tmp_path / "training" / "models")
+    assert demo.find_agents_dir() == tmp_path / "training" / "models"  # the checkout comes before the package
+
+
+def test_demo_without_agents_names_the_option(tmp_path, capsys):
+    from softarm_env.cli import main
+
+    assert main(["demo", "--agents", str(tmp_path), "--out", str(tmp_path / "out")]) == 1
+    assert "--agents" in capsys.readouterr().out
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("env_id", ["SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0"])
+def test_shipped_agents_load_without_warnings(env_id):
+    """SB3 warns on loading an n-step SAC model as saved ("n_steps is ignored"); load_agent must not."""
+    import warnings
+
+    pytest.importorskip("stable_baselines3")
+    from softarm_env.demo import MODELS_DIR, load_agent
+
+    if not (MODELS_DIR / env_id / "model.zip").is_file():
+        pytest.skip(f"no shipped agent for {env_id}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        agent = load_agent(MODELS_DIR / env_id)
+    if agent.algo in ("sac", "td3"):  # the n-step buffer is set up as in training
+        want = "NStepReplayBuffer" if agent.model.n_steps > 1 else "ReplayBuffer"
+        assert type(agent.model.replay_buffer).__name__ == want

@@ -41,19 +41,126 @@ def test_write_mp4_rejects_bad_input(tmp_path):
         write_mp4([np.zeros((16, 16, 3), np.uint8), np.zeros((32, 16, 3), np.uint8)], tmp_path / "d.mp4")
 
 
-def test_record_episode_of_an_env_writes_one_frame_per_step_plus_reset(tmp_path):
+def _hold(n_actions):
+    """Turn the clamp at full speed, never release or feed."""
+    action = np.zeros(n_actions, dtype=np.float32)
+    action[0] = 1.0
+    if n_actions > 1:
+        action[1] = -1.0
+    return lambda obs: action
+
+
+def _env(env_id):
     import gymnasium as gym
 
-    from softarm_env.demo import frame_for_video
     from softarm_env.envs import register_envs
 
     register_envs()
-    env = gym.make("SoftArmCatapult-v0", render_mode="rgb_array", width=96, height=80)
-    env.reset(seed=0)
-    frame_for_video(env)
-    hold = lambda obs: np.array([1.0, -1.0], dtype=np.float32)  # noqa: E731  (turn, never release)
-    n, info, _ = record_episode(env, hold, tmp_path / "cat.mp4", seed=0, max_steps=6)
+    return gym.make(env_id)
+
+
+def test_record_episode_writes_one_frame_per_step_plus_reset(tmp_path):
+    env = _env("SoftArmCatapult-v0")
+    n, info, _ = record_episode(env, _hold(2), tmp_path / "cat.mp4", seed=0, max_steps=6, width=96, height=80)
     env.close()
     assert n == 7
     assert count_frames(tmp_path / "cat.mp4") == 7
     assert info["clamp_angle"] > 0.1  # the clamp really turned during the recorded steps
+
+
+# Colour classes of the rendered pixels (lit colours differ from COLORS, the hues do not).
+def _rod(img):
+    r, g, b = (img[..., k].astype(int) for k in range(3))
+    return (b > 200) & (r < 120) & (b - g > 50)
+
+
+def _trace(img):
+    r, g, b = (img[..., k].astype(int) for k in range(3))
+    return (r > 200) & (g > 120) & (g < 235) & (g - b > 60)  # orange: not the red tip, not the tan ground
+
+
+def test_frames_show_the_rod_at_its_width_the_trace_ground_and_overlay():
+    from softarm_env.video import ArmVideo
+
+    env = _env("SoftArmCatapult-v0")
+    u = env.unwrapped
+    obs, info = env.reset(seed=0)
+    ell = u.arm_length
+    box = (-1.5 * ell, 1.5 * ell, u.ground_y - 0.2 * ell, 1.2 * ell)
+    with ArmVideo(env, box, width=256, height=192, trace_s=1.0) as video:
+        first = video.frame(info)
+        hold = _hold(2)
+        for _ in range(50):
+            obs, _, _, _, info = env.step(hold(obs))
+            last = video.frame(info)
+        to_px = video.to_pixel
+        scale = video.px_per_m
+        tips = [np.array(p[1:]) for p in video._trace]
+    env.close()
+    assert first.shape == last.shape == (192, 256, 3) and last.dtype == np.uint8
+
+    # the rod: its pixels at its vertices, and as wide across as the strip (25 mm) at mid-length
+    rod = _rod(last)
+    pts = u.arm.rod_shape()
+    tip = u.arm.tip_position()
+    for p in pts[np.hypot(*(pts - tip).T) > 0.03]:  # the tip mass covers the last vertices
+        c, r = (int(round(v)) for v in to_px(p))
+        assert rod[r - 1 : r + 2, c - 1 : c + 2].any(), p
+    mid = pts[len(pts) // 2]
+    t = pts[len(pts) // 2 + 1] - pts[len(pts) // 2 - 1]
+    normal = np.array([-t[1], t[0]]) / np.hypot(*t)
+    across = [rod[int(round(to_px(mid + s * normal / scale)[1])), int(round(to_px(mid + s * normal / scale)[0]))]
+              for s in np.arange(-20.0, 20.5, 0.5)]
+    width_px = 0.5 * sum(across)
+    assert abs(width_px - u.arm.params.width * scale) < 3.0, (width_px, u.arm.params.width * scale)
+
+    # the tip trace: absent in the first frame, then along the tip's path away from the rod
+    assert not _trace(first).any()
+    trace = _trace(last)
+    assert trace.sum() > 20
+    recent = tips[len(tips) // 2 : -8]  # the older half has faded towards the background
+    far = [p for p in recent if np.min(np.hypot(*(pts - p).T)) > 0.05]
+    assert far, "no earlier tip position away from the rod"
+    hits = 0
+    for p in far:
+        c, r = (int(round(v)) for v in to_px(p))
+        hits += bool(trace[max(r - 2, 0) : r + 3, max(c - 2, 0) : c + 3].any())
+    assert hits >= 0.8 * len(far), (hits, len(far))
+
+    # the ground line: a dark row across the frame at y = ground_y
+    r = int(round(to_px((0.0, u.ground_y))[1]))
+    band = last[r - 2 : r + 3].astype(int)
+    dark = (band.max(axis=2) < 190).any(axis=0)
+    assert dark.mean() > 0.9
+    assert (last[r - 12, 5:40] >= 240).all()  # plain background just above it
+
+    # the overlay: dark text in the top left corner only
+    corner = last[: 192 // 4, : 256 // 3].max(axis=2) < 90
+    assert corner.sum() > 30
+    assert not (last[192 // 3 : 2 * 192 // 3, 5:40].max(axis=2) < 90).any()
+
+
+def test_reach_frames_show_the_target_and_the_sleeve():
+    from softarm_env.video import ArmVideo
+
+    env = _env("SoftArmReach-v0")
+    u = env.unwrapped
+    obs, info = env.reset(seed=0)
+    L = u.length_range[1]
+    with ArmVideo(env, (-1.2 * L, 1.2 * L, -1.2 * L, 1.2 * L), width=160, height=160) as video:
+        img = video.frame(info).astype(int)
+        c, r = (int(round(v)) for v in video.to_pixel(info["target"]))
+        spot = img[r - 1 : r + 2, c - 1 : c + 2]
+        assert ((spot[..., 1] > spot[..., 0] + 60) & (spot[..., 1] > spot[..., 2] + 60)).all(), spot  # green
+        # the sleeve: grey, behind the clamp, opposite to the rod's way out
+        sleeve = u.data.xmat[mujoco_body(u, "sleeve")].reshape(3, 3)[:2, 0]
+        c, r = (int(round(v)) for v in video.to_pixel(-0.6 * L * sleeve))
+        px = img[r, c]
+        assert px.max() - px.min() < 40 and px.max() < 235, px  # translucent grey over the white background
+    env.close()
+
+
+def mujoco_body(u, name):
+    import mujoco
+
+    return mujoco.mj_name2id(u.model, mujoco.mjtObj.mjOBJ_BODY, name)
