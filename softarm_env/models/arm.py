@@ -85,6 +85,7 @@ import numpy as np
 
 from .builder import build_spec
 from .ideal_sleeve import IdealSleeve
+from .rollers import RollerSleeve
 from .params import ArmParams
 
 __all__ = ["ArmModel", "SimulationDiverged", "exit_profile"]
@@ -225,6 +226,15 @@ class ArmModel:
                 rayleigh_mass=params.damping.rayleigh_mass,
                 rayleigh_stiffness=params.damping.rayleigh_stiffness,
                 slide_joint=jid("sleeve_slide"),
+            )
+        self._rollers = None
+        if self.layout["sleeve"] == "rollers":
+            self._rollers = RollerSleeve(
+                m,
+                self.data,
+                n_segments=self.layout["n_points"] - 1,
+                sleeve_body=mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "sleeve"),
+                rod_end_body=self.layout["last_body"],
             )
 
         # Mass-proportional Rayleigh damping, A m, on the translational dofs of rod vertices and tip.
@@ -432,8 +442,48 @@ class ArmModel:
         px, py = self._xpos[self._rod_last, :2].tolist()
         return px * fy - py * fx
 
+    def _tip_force_moment_about(self, x0, y0):
+        """Moment about (x0, y0) [m] of the force the tip mass exerts on the rod end (see ``_end_moment``)."""
+        ta = self._tip_dadr
+        vx, vy = self._qvel[ta : ta + 2].tolist()
+        ax, ay = self._qacc[ta : ta + 2].tolist() if self.data.time > 0.0 else (0.0, 0.0)
+        c = float(self._dof_damping[ta])
+        gx, gy = float(self._gravity[0]), float(self._gravity[1])
+        fx = self._tip_mass * (gx - ax) - c * vx
+        fy = self._tip_mass * (gy - ay) - c * vy
+        px, py = self._xpos[self._rod_last, :2].tolist()
+        return (px - x0) * fy - (py - y0) * fx
+
+    def exit_tilt(self):
+        """Tilt d [rad] of the rod at the sleeve exit relative to the sleeve axis (sleeve="rollers").
+
+        Positive in the sense of the sleeve inclination a (clockwise about z), so that the rod
+        leaves the sleeve in the direction a + d (``rollers.RollerSleeve.exit_point_and_tilt``).
+        0 for the other sleeves, which hold the rod on the axis by construction.
+        """
+        if self._rollers is None:
+            return 0.0
+        return self._rollers.exit_point_and_tilt()[1]
+
+    def roller_penetration(self):
+        """Largest rod-roller penetration [m] at the current state (sleeve="rollers"; else 0)."""
+        return 0.0 if self._rollers is None else self._rollers.penetration()
+
+    def carriage_moment(self):
+        """Bending moment M_c [N m] at the rod's root on the carriage (sleeve="rollers"; else 0)."""
+        return 0.0 if self._rollers is None else self._rollers.carriage_moment()
+
     def exit_moment(self):
-        """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes)."""
+        """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes).
+
+        sleeve="rollers": the moment of the tip's force on the rod end about the rod's centreline
+        point at the exit plane (exact in statics beyond the exit roller's contact).
+        """
+        if self._rollers is not None:
+            if not self._eq_active[self._tip_eq]:
+                return 0.0
+            (x0, y0), _ = self._rollers.exit_point_and_tilt()
+            return self._tip_force_moment_about(float(x0), float(y0))
         if self._sleeve is not None:
             return self._sleeve.exit_moment
         return self._exit_moment if self._has_channel else self.clamp_moment()
@@ -443,8 +493,12 @@ class ArmModel:
 
         Applied to the slide when ``apply_configurational_force`` (slide="free"); in slide="feed"
         it is only subtracted in ``feed_force()`` (see ``_update_channel``). With the ideal sleeve
-        of the chain rod it is the exit element's force, always applied (``ideal_sleeve``).
+        of the chain rod it is the exit element's force, always applied (``ideal_sleeve``). With
+        sleeve="rollers" nothing is applied: it is a measurement, the axial (sleeve-axis) sum of the
+        roller contact forces on the rod, outward positive (``rollers``, eq. 1), at the current state.
         """
+        if self._rollers is not None:
+            return self._rollers.axial_force()
         if self._sleeve is not None:
             return self._sleeve.force
         return self._configurational_force
@@ -593,7 +647,7 @@ class ArmModel:
         if self.slide_mode != "feed":
             return 0.0
         f = self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr)
-        if self._sleeve is not None or self.apply_configurational_force:
+        if self._sleeve is not None or self._rollers is not None or self.apply_configurational_force:
             return f
         return f - self._configurational_force
 

@@ -27,6 +27,7 @@ sleeve; they never collide.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import importlib.resources
 import math
 import pathlib
@@ -38,11 +39,12 @@ import numpy as np
 from .backends import resolve_backend, resolve_elements
 from .chain import add_chain
 from .params import ArmParams
+from .rollers import MAX_TIMESTEP, RollerGeometry, add_rollers, set_rod_contacts
 
 __all__ = ["SLIDE_MODES", "SLEEVES", "CONTROL_MODES", "asset_text", "build_spec"]
 
 SLIDE_MODES = ("locked", "feed", "free")
-SLEEVES = (None, "ideal")
+SLEEVES = (None, "ideal", "rollers")
 CONTROL_MODES = ("position", "velocity")
 
 _REPO_ASSETS = pathlib.Path(__file__).resolve().parents[2] / "assets"
@@ -131,6 +133,7 @@ def build_spec(
     feed_force_limit=None,
     channel_clearance=None,
     sleeve=None,
+    rollers=None,
 ):
     """Assemble the arm as a ``mujoco.MjSpec`` (not compiled) and return (spec, layout).
 
@@ -141,7 +144,10 @@ def build_spec(
     n_elements : bending elements over l (default per backend, see backends.DEFAULT_ELEMENTS).
     sleeve : the sleeve of slide="feed" / "free". None: the backend's own ("ideal" for chain, the
         transverse-spring channel for flex); "ideal": the frictionless ideal sleeve of
-        ``ideal_sleeve`` (chain only).
+        ``ideal_sleeve`` (chain only); "rollers": the roller device of thesis ch. 14, the rod held
+        by frictionless near-rigid contacts only (``rollers``; chain only, timestep <= 1 ms).
+    rollers : geometry of sleeve="rollers": a ``rollers.RollerGeometry``, a dict of its fields or
+        None (thesis default: 33 pairs, 20 mm, over ``params.sleeve_length``, 0.5 mm clearance).
     slide : "locked" (Part I clamp), "feed" (feed motor on the slide), "free" (frictionless sleeve).
     clamp_control, feed_control : "position" or "velocity" servo.
     rod_weight : include the rod's own weight (False matches the analysis).
@@ -175,6 +181,14 @@ def build_spec(
             raise ValueError(f"{name} must be one of {CONTROL_MODES}, got {mode!r}")
     if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be > 0 [s], got {timestep!r}")
+    if sleeve == "rollers":
+        roller_geometry = RollerGeometry.coerce(rollers)
+        if timestep > MAX_TIMESTEP:
+            raise ValueError(
+                f"sleeve='rollers' needs timestep <= {MAX_TIMESTEP} s (near-rigid contacts), got {timestep!r}"
+            )
+    elif rollers is not None:
+        raise ValueError(f"rollers needs sleeve='rollers', got sleeve={sleeve!r}")
 
     ell = params.length
     # chain: hinge 0 at the clamp point, l = N h (chain.py); flex/cable: clamp point at the midpoint
@@ -241,6 +255,11 @@ def build_spec(
             gravcomp=0.0 if rod_weight else 1.0,
         )
         vertex_bodies = segments[1:] + [last_body] if slide == "locked" else segments + [last_body]
+        if sleeve == "rollers":
+            _uniform_hinges(spec, n_points - 1, params.bending_stiffness / h, params.damping.rayleigh_stiffness)
+            set_rod_contacts(spec, n_points - 1, roller_geometry)
+            span = params.sleeve_length if roller_geometry.span is None else float(roller_geometry.span)
+            add_rollers(spec.body("sleeve"), roller_geometry, thickness=params.thickness, span=span)
 
     # Slide: qpos = outer length. Body at q = ell, carriage root at x = ell - total.
     # Locked (Part I): the slide, its lock and the feed motor are removed, so the rod root is
@@ -349,13 +368,37 @@ def build_spec(
         rayleigh_mass=a_ray,
         servo=dict(clamp=(kp_c, kv_c, torque_lim), feed=(kp_f, kv_f, force_lim)),
     )
+    if sleeve == "rollers":
+        layout["rollers"] = dataclasses.replace(roller_geometry, span=span)
     return spec, layout
+
+
+def _uniform_hinges(spec, n_segments, k, rayleigh_stiffness):
+    """Every hinge the bulk bending spring k = B/h [N m/rad] (roller sleeve: no clamp profile).
+
+    The damping keeps its mass-proportional part from ``add_chain`` and takes the
+    stiffness-proportional part B_R k of the new stiffness.
+    """
+    for i in range(n_segments):
+        j = spec.joint(f"rod_hinge_{i}")
+        # MuJoCo 4 stores stiffness and damping as coefficient arrays (first entry linear), 3 as scalars.
+        stiff, damp = np.array(j.stiffness, float), np.array(j.damping, float)
+        mass_part = float(np.ravel(damp)[0]) - rayleigh_stiffness * float(np.ravel(stiff)[0])
+        if stiff.ndim:
+            stiff[0], damp[0] = k, rayleigh_stiffness * k + mass_part
+            j.stiffness, j.damping = stiff, damp
+        else:
+            j.stiffness, j.damping = float(k), float(rayleigh_stiffness * k + mass_part)
 
 
 def _resolve_sleeve(sleeve, backend, slide):
     """The sleeve of a sliding model: None for slide='locked' or the flex channel, else "ideal"."""
     if sleeve not in SLEEVES:
         raise ValueError(f"sleeve must be one of {SLEEVES}, got {sleeve!r}")
+    if sleeve == "rollers" and (backend != "chain" or slide == "locked"):
+        raise ValueError(
+            f"sleeve='rollers' needs backend 'chain' and slide 'feed' or 'free', got backend {backend!r}, slide {slide!r}"
+        )
     if slide == "locked":
         return None
     if backend == "chain":
