@@ -126,7 +126,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
     elastica_branch (k: the rod is on the primary branch shifted by 2 pi k); the verification pair
     verification_tip_sim, verification_tip_elastica and verification_error (/ l; the analysis'
     load case only while the mass is attached); unstable. The elastica tip comes from a table of
-    the fast path per load ratio (``envs.base.BranchTable``, error < 1e-5 l).
+    the fast path per load ratio (``softarm_env.elastica.tables.BranchTable``, error < 1e-5 l).
 
     ## Starting State
     Straight rod at rest, weld on, clamp angle alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`)
