@@ -48,8 +48,8 @@ CATAPULT_SCRIPTED_SCORE = 3.0
 
 #: Documented score of ElasticaReachPolicy on SoftArmReach-v0 (defaults, workspace targets):
 #: success rate over seeds 0..7 is at least this (measured 8 of 8; over the 100 held-out seeds of
-#: training/evaluate.py 100 % on workspace and 91 % on optimal-mode targets, since the servo
-#: armature of session 4: before it, the chattering feed servo cost it 84 % and 76 %).
+#: training/evaluate.py 100 % on workspace and 91 % on optimal-mode targets with the feed servo's
+#: armature, ``models.builder._servo_armature``: without it the chattering servo cost it 84 % and 76 %).
 REACH_SCRIPTED_SUCCESS = 0.875
 
 

@@ -5,6 +5,7 @@ tiny two-trial local sweep."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,33 +103,47 @@ TINY_SWEEP = {
     "mode": "max",
     "train": {"eval_freq": 128, "eval_episodes": 1},
     "evaluation": {"episodes": 2, "baselines": False},
+    "bootstrap_reps": 500,
     "space": {
         "seed": {"grid": [0, 1]},
+        "env_kwargs": {"max_episode_steps": 50},  # gym.make's time limit: short evaluation episodes
         "hyperparams": {"n_steps": 64, "batch_size": 32, "n_epochs": 1, "policy_kwargs": {"net_arch": [16, 16]}},
     },
 }
 
 
 def test_tiny_local_sweep_and_its_summary(tmp_path):
-    pytest.importorskip("ray")
+    """Two trials (seeds 0 and 1) of 256 PPO steps on a local 2-CPU Ray; then the same sweep again,
+    which restores the finished one (Tuner.restore) instead of training anew."""
+    ray = pytest.importorskip("ray")
     pytest.importorskip("stable_baselines3")
-    from training.sweep import load_spec, run_sweep
+    from training.sweep import init_ray, load_spec, run_sweep
 
     spec_path = tmp_path / "tiny.yml"
     spec_path.write_text(yaml.safe_dump(TINY_SWEEP))
     spec = load_spec(spec_path)
-    folder = run_sweep(spec, storage=tmp_path / "sweeps", num_cpus=2)
+    assert init_ray(num_cpus=2)  # one Ray for both runs (run_sweep leaves a running Ray alone)
+    try:
+        folder = run_sweep(spec, storage=tmp_path / "sweeps")
+        models = sorted(p.stat().st_mtime_ns for p in folder.glob("*/checkpoint_*/model.zip"))
+        (folder / "summary.json").unlink()
+        assert run_sweep(spec, storage=tmp_path / "sweeps") == folder
+    finally:
+        ray.shutdown()
+    assert len(models) == 2
+    assert sorted(p.stat().st_mtime_ns for p in folder.glob("*/checkpoint_*/model.zip")) == models
     assert folder == (tmp_path / "sweeps" / "tiny").resolve()
     summary = json.loads((folder / "summary.json").read_text())
     assert len(summary["groups"]) == 1
     group = summary["groups"][0]
     assert group["seeds"] == [0, 1] and group["label"] == "SoftArmCatapult-v0 ppo"
+    assert summary["best"] == group["label"]
     per_seed = []
-    for run in map(__import__("pathlib").Path, group["runs"]):
+    for run in map(Path, group["runs"]):
         for name in ("model.zip", "config.yml", "evaluations.npz", "eval.json"):
             assert (run / name).is_file(), name
         ev = json.loads((run / "eval.json").read_text())
-        assert ev["episodes"] == 2
+        assert ev["episodes"] == 2 and ev["env_kwargs"]["max_episode_steps"] == 50
         per_seed.append(ev["mean_landing_distance"])
         assert yaml.safe_load((run / "config.yml").read_text())["timesteps"] == 256
     agg = group["aggregate"]["mean_landing_distance"]
@@ -138,9 +153,3 @@ def test_tiny_local_sweep_and_its_summary(tmp_path):
     assert grouped["env_id"] == "SoftArmCatapult-v0" and len(grouped["seeds"]) == 2
     assert "| SoftArmCatapult-v0 ppo | mean_landing_distance |" in (folder / "summary.md").read_text()
     assert (folder / "curves.png").stat().st_size > 0
-    # the same command again restores the finished sweep instead of training anew
-    mtime = (folder / "summary.json").stat().st_mtime_ns
-    models = sorted(p.stat().st_mtime_ns for p in folder.glob("*/checkpoint_*/model.zip"))
-    run_sweep(spec, storage=tmp_path / "sweeps", num_cpus=2)
-    assert sorted(p.stat().st_mtime_ns for p in folder.glob("*/checkpoint_*/model.zip")) == models
-    assert (folder / "summary.json").stat().st_mtime_ns >= mtime

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,7 @@ METRICS = (
     "mean_length_error_vs_optimal",
     "length_within_5_percent",
 )
-REPS = 50_000  # rliable's default number of bootstrap replications
+REPS = 10_000  # bootstrap replications (rliable's default, 50 000, is slow: arch resamples in a Python loop)
 
 
 def seed_metrics(ev: dict) -> dict:
@@ -43,33 +44,32 @@ def seed_metrics(ev: dict) -> dict:
     return out
 
 
+def _interval_estimates(scores, func, reps, seed):
+    """rliable's stratified-bootstrap point estimate and 95 % CI of ``func`` on the (runs, tasks, ...) ``scores``."""
+    from rliable import library as rly
+
+    with warnings.catch_warnings():  # arch warns about the RandomState that rliable hands it
+        warnings.simplefilter("ignore", FutureWarning)
+        point, ci = rly.get_interval_estimates({"x": scores}, func, reps=int(reps), random_state=np.random.RandomState(seed))
+    return point["x"], ci["x"]
+
+
 def iqm_interval(scores, reps=REPS, seed=0):
     """(IQM, [low, high]) of ``scores``: one array (runs,) or (runs, tasks); the 95 % CI by
     stratified bootstrap over runs (rliable's percentile method)."""
-    from rliable import library as rly
     from rliable import metrics
 
     x = np.asarray(scores, dtype=float)
-    x = x.reshape(len(x), -1)
-    point, ci = rly.get_interval_estimates(
-        {"x": x}, lambda s: np.array([metrics.aggregate_iqm(s)]), reps=int(reps), random_state=np.random.RandomState(seed)
-    )
-    return float(point["x"][0]), [float(ci["x"][0, 0]), float(ci["x"][1, 0])]
+    point, ci = _interval_estimates(x.reshape(len(x), -1), lambda s: np.array([metrics.aggregate_iqm(s)]), reps, seed)
+    return float(point[0]), [float(ci[0, 0]), float(ci[1, 0])]
 
 
 def iqm_curve(curves, reps=2_000, seed=0):
     """IQM and 95 % CI across runs at each point of ``curves`` (runs, points): arrays (points,), (2, points)."""
-    from rliable import library as rly
     from rliable import metrics
 
     x = np.asarray(curves, dtype=float)[:, None, :]  # (runs, 1 task, points)
-    point, ci = rly.get_interval_estimates(
-        {"x": x},
-        lambda s: np.array([metrics.aggregate_iqm(s[..., j]) for j in range(s.shape[-1])]),
-        reps=int(reps),
-        random_state=np.random.RandomState(seed),
-    )
-    return point["x"], ci["x"]
+    return _interval_estimates(x, lambda s: np.array([metrics.aggregate_iqm(s[..., j]) for j in range(s.shape[-1])]), reps, seed)
 
 
 def aggregate(per_seed, reps=REPS, seed=0) -> dict:

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 MODELS = Path(__file__).resolve().parent / "models"
-# (metric key, column title, format) per env; the targets of issue 6 next to them.
+# (metric key, column title, format) per env; the training targets next to them.
 COLUMNS = {
     "SoftArmReach-v0": [
         ("success_rate", "success rate", "{:.0%}"),

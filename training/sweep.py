@@ -10,7 +10,8 @@ A sweep YAML (``training/sweeps/*.yml``) names the task (``env``, ``algo``, opti
 OptunaSearch`` with ``num_samples`` trials, optimising ``metric`` in ``mode``) and the ``space``:
 ``seed``, ``env_kwargs`` and ``hyperparams``, whose values are constants or one-key maps
 ``{grid: [...]}``, ``{choice: [...]}``, ``{uniform: [lo, hi]}``, ``{loguniform: [lo, hi]}``,
-``{randint: [lo, hi]}`` (Ray Tune's search spaces; Optuna takes every kind but ``grid``).
+``{randint: [lo, hi]}`` (Ray Tune's search spaces; Optuna takes every kind but ``grid``);
+``bootstrap_reps`` sets the replications of the summary's confidence intervals.
 
 Each trial calls ``training.train.train`` in its Ray worker (one CPU per trial by default), then
 evaluates the final model with ``training.evaluate`` on held-out seeds and reports the run folder
@@ -36,6 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
 
+from training.aggregate import REPS  # noqa: E402
 from training.common import TRAINING_DIR, load_yaml  # noqa: E402
 
 ROOT = TRAINING_DIR.parent
@@ -72,6 +74,7 @@ def load_spec(path, **overrides) -> dict:
     spec.setdefault("train", {})
     spec.setdefault("evaluation", {})
     spec.setdefault("space", {})
+    spec.setdefault("bootstrap_reps", REPS)
     spec.update({k: v for k, v in overrides.items() if v is not None})
     for key in ("env", "algo", "metric", "mode"):
         if key not in spec:
@@ -253,7 +256,7 @@ def run_sweep(spec, storage=DEFAULT_STORAGE, address=None, num_cpus=None, max_co
     finally:
         if started:
             ray.shutdown()
-    write_summary(folder, metric=spec["metric"], mode=spec["mode"])
+    write_summary(folder, metric=spec["metric"], mode=spec["mode"], reps=int(spec["bootstrap_reps"]))
     return folder
 
 
