@@ -118,7 +118,7 @@ def test_render_size_limits_are_documented(env_id):
     doc = _klass(env_id).__doc__
     for key in ("width", "height"):
         row = next(line for line in doc.splitlines() if f"| `{key}`" in line)
-        assert "16 to 8192" in row
+        assert "in [16, 8192]" in row
     gym.make(env_id, width=16, height=16).close()
 
 

@@ -44,10 +44,12 @@ from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 
 from ..elastica.clamp_fast import snap_angle_fast
+from ..models.backends import resolve_backend
+from ..models.params import PRESETS
 from ..rendering import HUMAN_HINT, OSMESA_HINT, display_problem
-from .validation import check_bool, check_choice, check_int, check_options
+from .validation import Param, check_bool, check_choice, check_elements, check_int, check_options
 
-__all__ = ["SoftArmEnv", "RENDER_MODES", "BASE_KWARGS", "MIN_RENDER_SIZE", "MAX_RENDER_SIZE", "arm_kwargs"]
+__all__ = ["SoftArmEnv", "RENDER_MODES", "SHARED_PARAMS", "MIN_RENDER_SIZE", "MAX_RENDER_SIZE", "arm_kwargs"]
 
 #: Render sizes [px] accepted for width and height (below 16 px MuJoCo's font atlas does not fit).
 MIN_RENDER_SIZE, MAX_RENDER_SIZE = 16, 8192
@@ -110,20 +112,80 @@ def _check_visual_options(value):
     return dict(value)
 
 
-#: Constructor keywords every environment has and hands to :meth:`SoftArmEnv._init_base`: the
-#: control step, MujocoEnv's rendering arguments and the observation timing.
-BASE_KWARGS = (
-    "frame_skip",
-    "render_mode",
-    "width",
-    "height",
-    "camera_name",
-    "camera_id",
-    "default_camera_config",
-    "max_geom",
-    "visual_options",
-    "synchronous_observation",
-)
+def _check_backend(name, value):
+    resolve_backend(value)
+    return value
+
+
+#: The constructor arguments the environments share, each documented and checked from here: an
+#: environment's docstring names them by lines ``<name>`` (or ``<render>`` for the rendering group)
+#: in its Arguments table, which :class:`SoftArmEnv` replaces by their rows.
+SHARED_PARAMS = {
+    p.name: p
+    for p in (
+        Param(
+            "backend", "str", None, "-",
+            'rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), '
+            '"chain", "flex" or "cable"',
+            check=_check_backend,
+        ),
+        Param(
+            "sleeve", "str", None, "-",
+            'sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) '
+            'or "rollers" (the roller device of thesis ch. 14)',
+            kind="choice", choices=(None, "ideal", "rollers"),
+        ),
+        Param("frame_skip", "int", 10, "-", "physics steps per control step", kind="int", low=1, high=10_000),
+        Param("timestep", "float", 0.002, "s", "physics step", kind="float", low=0.0, high=0.05, low_open=True),
+        Param(
+            "synchronous_observation", "bool", False, "-",
+            "read the tip position and velocity at the state after the last physics step (False: the sensors of "
+            "the state before it, as -v0)",
+            kind="bool",
+        ),
+        Param(
+            "render_mode", "str", None, "-",
+            'None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple"',
+            kind="choice", choices=(None,) + RENDER_MODES,
+        ),
+        Param("width", "int", 480, "px", "render width", kind="int", low=MIN_RENDER_SIZE, high=MAX_RENDER_SIZE),
+        Param("height", "int", 480, "px", "render height", kind="int", low=MIN_RENDER_SIZE, high=MAX_RENDER_SIZE),
+        # camera_name and camera_id are checked against the model's cameras
+        Param(
+            "camera_name", "str", "side", "-",
+            '"side" (fixed), "track" (follows the tip mass) or None (the free camera of `default_camera_config`)',
+        ),
+        Param("camera_id", "int", None, "-", "camera index (-1: the free camera); when given it replaces `camera_name`"),
+        Param(
+            "default_camera_config", "dict", None, "-",
+            "attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in "
+            "Gymnasium's MujocoEnv",
+            check=lambda name, value: _check_camera_config(value),
+        ),
+        Param("max_geom", "int", 1000, "-", "most geoms rendered", kind="int", low=1, high=1_000_000),
+        Param(
+            "visual_options", "dict", None, "-", "``{mujoco.mjtVisFlag: bool}`` render flags",
+            check=lambda name, value: _check_visual_options(value),
+        ),
+    )
+}
+_RENDER_GROUP = ("render_mode", "width", "height", "camera_name", "camera_id", "default_camera_config", "max_geom", "visual_options")
+#: The shared arguments :meth:`SoftArmEnv._init_base` checks and uses.
+BASE_KWARGS = ("frame_skip", "synchronous_observation") + _RENDER_GROUP
+
+
+def _expand_shared_rows(doc):
+    """The docstring with every line ``<name>`` replaced by the Arguments-table rows of SHARED_PARAMS."""
+    out = []
+    for line in doc.splitlines(keepends=True):
+        key = line.strip()
+        if key.startswith("<") and key.endswith(">"):
+            names = _RENDER_GROUP if key == "<render>" else (key[1:-1],)
+            indent = line[: len(line) - len(line.lstrip())]
+            out.extend(f"{indent}{SHARED_PARAMS[n].row()}\n" for n in names)
+        else:
+            out.append(line)
+    return "".join(out)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -140,6 +202,11 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
     metadata = {"render_modes": list(RENDER_MODES)}
     _reset_option_keys: tuple = ()
 
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.__doc__:
+            cls.__doc__ = _expand_shared_rows(cls.__doc__)
+
     def _pickle_kwargs(self, local_vars):
         """The constructor's keyword arguments (its ``locals()`` on entry), stored for EzPickle."""
         kwargs = {k: v for k, v in local_vars.items() if k not in ("self", "__class__")}
@@ -147,40 +214,20 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         return kwargs
 
     @staticmethod
-    def _check_rod(kwargs, sleeves=None):
-        """Check the rod keywords (preset, backend, n_elements, timestep and, with ``sleeves``, sleeve)."""
-        from ..models.backends import resolve_backend
-        from ..models.params import PRESETS
-        from .validation import check_elements, check_number
-
+    def _check_rod(kwargs):
+        """Check the rod's arguments (preset, backend, n_elements, timestep and, where the env has one, sleeve)."""
         check_choice("preset", kwargs["preset"], sorted(PRESETS))
-        resolve_backend(kwargs["backend"])
+        SHARED_PARAMS["backend"].validate(kwargs["backend"])
         check_elements("n_elements", kwargs["n_elements"])
-        check_number("timestep", kwargs["timestep"], 0.0, 0.05, low_open=True)
-        if sleeves is not None:
-            check_choice("sleeve", kwargs["sleeve"], sleeves)
+        SHARED_PARAMS["timestep"].validate(kwargs["timestep"])
+        if "sleeve" in kwargs:
+            SHARED_PARAMS["sleeve"].validate(kwargs["sleeve"])
 
-    def _init_base(
-        self,
-        *,
-        n_actions,
-        obs_structure,
-        frame_skip=10,
-        render_mode=None,
-        width=480,
-        height=480,
-        camera_name=None,
-        camera_id=None,
-        default_camera_config=None,
-        max_geom=1000,
-        visual_options=None,
-        synchronous_observation=False,
-    ):
-        self.frame_skip = check_int("frame_skip", frame_skip, 1, 10_000)
-        if render_mode is not None:
-            check_choice("render_mode", render_mode, RENDER_MODES)
-        check_int("width", width, MIN_RENDER_SIZE, MAX_RENDER_SIZE)
-        check_int("height", height, MIN_RENDER_SIZE, MAX_RENDER_SIZE)
+    def _init_base(self, *, n_actions, obs_structure, kwargs):
+        """Spaces, checks of the shared arguments (``BASE_KWARGS`` of ``kwargs``) and MujocoEnv's constructor."""
+        value = {k: SHARED_PARAMS[k].validate(kwargs[k]) for k in BASE_KWARGS}
+        self.frame_skip = value["frame_skip"]
+        render_mode, camera_name, camera_id = value["render_mode"], value["camera_name"], value["camera_id"]
         m = self.arm.model
         if camera_name is not None and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, camera_name) < 0:
             names = [m.camera(i).name for i in range(m.ncam)]
@@ -188,10 +235,7 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         if camera_id is not None:
             check_int("camera_id", camera_id, -1, m.ncam - 1)
             camera_name = None  # camera_id wins over the default camera_name (Gymnasium refuses both)
-        default_camera_config = _check_camera_config(default_camera_config)
-        max_geom = check_int("max_geom", max_geom, 1, 1_000_000)
-        visual_options = _check_visual_options(visual_options)
-        self._sync = check_bool("synchronous_observation", synchronous_observation)
+        self._sync = value["synchronous_observation"]
         if render_mode == "human":
             problem = display_problem()
             if problem is not None:
@@ -214,13 +258,13 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             self.frame_skip,
             observation_space=obs_space,
             render_mode=render_mode,
-            width=width,
-            height=height,
+            width=value["width"],
+            height=value["height"],
             camera_id=camera_id,
             camera_name=camera_name,
-            default_camera_config=default_camera_config,
-            max_geom=max_geom,
-            visual_options=visual_options,
+            default_camera_config=value["default_camera_config"],
+            max_geom=value["max_geom"],
+            visual_options=value["visual_options"],
         )
         self.metadata = {"render_modes": list(RENDER_MODES), "render_fps": int(np.round(1.0 / self.dt))}
 

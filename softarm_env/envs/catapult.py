@@ -12,7 +12,7 @@ from ..elastica import energy_difference, energy_release
 from ..elastica._elliptic import TWO_PI
 from ..elastica.tables import ballistic_landing, branch_table
 from ..models import ArmModel, ArmParams, Damping
-from .base import BASE_KWARGS, SoftArmEnv, arm_kwargs
+from .base import SoftArmEnv, arm_kwargs
 from .validation import (
     check_bool,
     check_int,
@@ -153,15 +153,15 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | Parameter                | Type  | Default            | Unit  | Description |
     |--------------------------|-------|--------------------|-------|-------------|
     | `preset`                 | str   | `"catapult_short"` | -     | physical preset of ``softarm_env.models.PRESETS`` (material, section, length l) |
-    | `backend`                | str   | `None`             | -     | rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), "chain", "flex" or "cable" |
+    <backend>
     | `n_elements`             | int   | `12`               | -     | bending elements over l, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
     | `load_ratio_range`       | tuple | `(3.0, 3.0)`       | -     | P/Pcr sampled uniformly in this range at each reset, within (0, 25] |
     | `max_clamp_speed`        | float | `2.0`              | rad/s | motor speed limit of the clamp |
     | `release_threshold`      | float | `0.9`              | -     | action[1] above it commands the release |
     | `release_hold_steps`     | int   | `2`                | -     | consecutive commanding steps that release the mass |
     | `ground_depth`           | float | `2.0`              | l     | ground plane at y = -ground_depth l (must exceed 1) |
-    | `frame_skip`             | int   | `10`               | -     | physics steps per control step |
-    | `timestep`               | float | `0.002`            | s     | physics step |
+    <frame_skip>
+    <timestep>
     | `distance_weight`        | float | `1.0`              | -     | weight of the landing distance |
     | `landing_shaping_weight` | float | `0.0`              | -     | weight of the landing-prediction potential (experimental: shaping slowed training down) |
     | `snap_shaping_weight`    | float | `0.0`              | -     | weight of the snap-angle potential (experimental: shaping slowed training down) |
@@ -171,15 +171,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
     | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1.5) |
     | `fast_flight`            | bool  | `False`            | -     | simulate the whole flight inside the release step (training aid: the landing reward comes with the release decision) |
-    | `synchronous_observation` | bool | `False`            | -     | read the tip position and velocity at the state after the last physics step (False: the sensors of the state before it, as -v0) |
-    | `render_mode`            | str   | `None`             | -     | None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple" |
-    | `width`                  | int   | `480`              | px    | render width, 16 to 8192 |
-    | `height`                 | int   | `480`              | px    | render height, 16 to 8192 |
-    | `camera_name`            | str   | `"side"`           | -     | camera for rgb_array ("side" fixed, "track" follows the mass, None the free camera of `default_camera_config`) |
-    | `camera_id`              | int   | `None`             | -     | camera index (-1: the free camera); when given it replaces `camera_name` |
-    | `default_camera_config`  | dict  | `None`             | -     | attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in Gymnasium's MujocoEnv |
-    | `max_geom`               | int   | `1000`             | -     | most geoms rendered |
-    | `visual_options`         | dict  | `None`             | -     | ``{mujoco.mjtVisFlag: bool}`` render flags |
+    <synchronous_observation>
+    <render>
 
     ## Version History
     * v0: initial version (flex rod, 12 elements, 2 ms physics step, 20 ms control step). Revised
@@ -288,7 +281,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
                 "landing_prediction": 1,
                 "release_command": 1,
             },
-            **{k: kwargs[k] for k in BASE_KWARGS},
+            kwargs=kwargs,
         )
 
     # ------------------------------------------------------------------------------------------

@@ -14,10 +14,10 @@ from ..elastica.tables import SnapAngleTable, branch_prediction
 from ..models import ArmModel, Damping
 from ..models.backends import resolve_backend, resolve_elements
 from ..models.params import PRESETS
-from .base import BASE_KWARGS, SoftArmEnv, arm_kwargs
+from .base import SoftArmEnv, arm_kwargs
 from .validation import check_bool, check_choice, check_number, check_range
 
-__all__ = ["SoftArmReachEnv", "optimal_arm_table", "V1_KWARGS", "SLEEVES"]
+__all__ = ["SoftArmReachEnv", "optimal_arm_table", "V1_KWARGS"]
 
 #: The keyword arguments of SoftArmReach-v1 that are not the -v0 defaults: the task the shipped
 #: agent was trained on (training/hyperparams/sac.yml) with synchronous observations. The
@@ -30,8 +30,6 @@ V1_KWARGS = dict(
     length_weight=1.0,
     synchronous_observation=True,
 )
-#: Sleeves of ``ArmModel`` in slide="feed": None is the transverse-spring channel of -v0.
-SLEEVES = (None, "ideal", "rollers")
 
 TARGET_MODES = ("workspace", "optimal", "mixed")
 ACTION_MODES = ("velocity", "setpoint")
@@ -206,9 +204,9 @@ class SoftArmReachEnv(SoftArmEnv):
     | Parameter              | Type  | Default                                  | Unit  | Description |
     |------------------------|-------|------------------------------------------|-------|-------------|
     | `preset`               | str   | `"catapult_short"`                       | -     | material and section preset (its length is replaced by the range) |
-    | `backend`              | str   | `None`                                   | -     | rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), "chain", "flex" or "cable" |
+    <backend>
     | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
-    | `sleeve`               | str   | `None`                                   | -     | feed sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) or "rollers" (the roller device of thesis ch. 14) |
+    <sleeve>
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
     | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
     | `target_mode`          | str   | `"workspace"`                            | -     | "workspace", "optimal" or "mixed" |
@@ -222,8 +220,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | `action_mode`          | str   | `"velocity"`                             | -     | "velocity" (motor speeds) or "setpoint" (motor positions, see Action Space; experimental: it did not help in training) |
     | `setpoint_gains`       | tuple | `(3.0, 20.0)`                            | 1/s   | proportional gains of the setpoint servo (clamp, feed) |
     | `tip_damping_ratio`    | float | `0.5`                                    | -     | zeta of the tip damper of eq. (12.3) |
-    | `frame_skip`           | int   | `10`                                     | -     | physics steps per control step |
-    | `timestep`             | float | `0.002`                                  | s     | physics step |
+    <frame_skip>
+    <timestep>
     | `distance_weight`      | float | `1.0`                                    | -     | weight of the distance term |
     | `shaping_weight`       | float | `1.0`                                    | -     | weight of the elastica shaping |
     | `proximity_weight`     | float | `5.0`                                    | -     | weight of the proximity shaping |
@@ -239,15 +237,8 @@ class SoftArmReachEnv(SoftArmEnv):
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
     | `reset_noise_scale`    | float | `0.05`                                   | rad   | half-width of the initial clamp-angle noise |
-    | `synchronous_observation` | bool | `False`                               | -     | read the tip position and velocity at the state after the last physics step (False: the sensors of the state before it, as -v0) |
-    | `render_mode`          | str   | `None`                                   | -     | None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple" |
-    | `width`                | int   | `480`                                    | px    | render width, 16 to 8192 |
-    | `height`               | int   | `480`                                    | px    | render height, 16 to 8192 |
-    | `camera_name`          | str   | `"side"`                                 | -     | "side" (fixed), "track" or None (the free camera of `default_camera_config`) |
-    | `camera_id`            | int   | `None`                                   | -     | camera index (-1: the free camera); when given it replaces `camera_name` |
-    | `default_camera_config` | dict | `None`                                   | -     | attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in Gymnasium's MujocoEnv |
-    | `max_geom`             | int   | `1000`                                   | -     | most geoms rendered |
-    | `visual_options`       | dict  | `None`                                   | -     | ``{mujoco.mjtVisFlag: bool}`` render flags |
+    <synchronous_observation>
+    <render>
 
     ## Version History
     * v0: initial version (flex rod in a feed sleeve, 10 elements over the mid length, 2 ms physics
@@ -315,7 +306,7 @@ class SoftArmReachEnv(SoftArmEnv):
         visual_options: dict | None = None,
     ):
         kwargs = self._pickle_kwargs(locals())
-        self._check_rod(kwargs, SLEEVES)
+        self._check_rod(kwargs)
         n_resolved = resolve_elements(n_elements, resolve_backend(backend))
         self._load_length = check_number("load_length", load_length, 0.0, 10.0, low_open=True)
         l_min, l_max = check_range("length_range", length_range, 0.0, 10.0, allow_equal=False)
@@ -430,7 +421,7 @@ class SoftArmReachEnv(SoftArmEnv):
                 **({"precision_error": 2, "precision_speed": 2} if self._observe_precision else {}),
                 **({"optimal_length": 3} if self._observe_optimal_length else {}),
             },
-            **{k: kwargs[k] for k in BASE_KWARGS},
+            kwargs=kwargs,
         )
         self._dt = self.dt  # fixed: model timestep x frame_skip (MujocoEnv computes it on each access)
 

@@ -16,17 +16,15 @@ from scipy.interpolate import CubicSpline
 from ..elastica.sleeve_static import sleeve_equilibrium_load
 from ..elastica.tables import branch_prediction
 from ..models import ArmModel, ArmParams, Damping
-from .base import BASE_KWARGS, SoftArmEnv, arm_kwargs
+from .base import SoftArmEnv, arm_kwargs
 from .validation import check_number, check_range
 
-__all__ = ["SoftArmSleeveEnv", "transition_load_table", "V1_KWARGS", "SLEEVES"]
+__all__ = ["SoftArmSleeveEnv", "transition_load_table", "V1_KWARGS"]
 
 #: The keyword arguments of SoftArmSleeve-v1 that are not the -v0 defaults: the shipped agent
 #: was trained on the default task (training/hyperparams/sac.yml), so v1 changes only the
 #: observation, read after the last physics step.
 V1_KWARGS = dict(synchronous_observation=True)
-#: Sleeves of ``ArmModel`` in slide="free": None is the transverse-spring channel of -v0.
-SLEEVES = (None, "ideal", "rollers")
 
 _N_PTR_NODES = 5
 # Loose settings of transition_load: the observation needs p_tr to ~2 %, not the thesis' 5e-4.
@@ -179,29 +177,22 @@ class SoftArmSleeveEnv(SoftArmEnv):
     | Parameter             | Type  | Default                                  | Unit  | Description |
     |-----------------------|-------|------------------------------------------|-------|-------------|
     | `preset`              | str   | `"sleeve_pc_550"`                        | -     | physical preset (l0 = its length) |
-    | `backend`             | str   | `None`                                   | -     | rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), "chain", "flex" or "cable" |
+    <backend>
     | `n_elements`          | int   | `8`                                      | -     | bending elements over l0, or None for the backend's default |
-    | `sleeve`              | str   | `None`                                   | -     | sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) or "rollers" (the roller device of thesis ch. 14) |
+    <sleeve>
     | `p_range`             | tuple | `(1.0, 3.0)`                             | -     | release load p = m g l0^2 / B, sampled uniformly |
     | `alpha_range`         | tuple | `(0.5235987755982988, 1.0471975511965976)` | rad | release inclination, sampled uniformly, within (0, pi/2) |
     | `target_length_ratio` | float | `1.0`                                    | -     | target l / l0 |
     | `length_limits`       | tuple | `(0.2, 1.8)`                             | -     | injection / ejection thresholds of l / l0 |
     | `max_sleeve_speed`    | float | `3.0`                                    | rad/s | sleeve motor speed limit |
-    | `frame_skip`          | int   | `10`                                     | -     | physics steps per control step |
-    | `timestep`            | float | `0.002`                                  | s     | physics step |
+    <frame_skip>
+    <timestep>
     | `hold_reward`         | float | `1.0`                                    | -     | reward per step while held |
     | `length_weight`       | float | `1.0`                                    | -     | weight of the length error |
     | `ctrl_cost_weight`    | float | `0.01`                                   | -     | weight of the control cost |
     | `termination_penalty` | float | `10.0`                                   | -     | penalty at injection or ejection |
-    | `synchronous_observation` | bool | `False`                              | -     | read the tip position and velocity at the state after the last physics step (False: the sensors of the state before it, as -v0) |
-    | `render_mode`         | str   | `None`                                   | -     | None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple" |
-    | `width`               | int   | `480`                                    | px    | render width, 16 to 8192 |
-    | `height`              | int   | `480`                                    | px    | render height, 16 to 8192 |
-    | `camera_name`         | str   | `"side"`                                 | -     | "side" (fixed), "track" or None (the free camera of `default_camera_config`) |
-    | `camera_id`           | int   | `None`                                   | -     | camera index (-1: the free camera); when given it replaces `camera_name` |
-    | `default_camera_config` | dict | `None`                                  | -     | attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in Gymnasium's MujocoEnv |
-    | `max_geom`            | int   | `1000`                                   | -     | most geoms rendered |
-    | `visual_options`      | dict  | `None`                                   | -     | ``{mujoco.mjtVisFlag: bool}`` render flags |
+    <synchronous_observation>
+    <render>
 
     ## Version History
     * v0: initial version (flex rod, 8 elements over l0, rod length 2 l0, 2 ms physics step,
@@ -242,7 +233,7 @@ class SoftArmSleeveEnv(SoftArmEnv):
         visual_options: dict | None = None,
     ):
         kwargs = self._pickle_kwargs(locals())
-        self._check_rod(kwargs, SLEEVES)
+        self._check_rod(kwargs)
         self._p_range = check_range("p_range", p_range, 0.0, 50.0)
         if self._p_range[0] <= 0.0:
             raise ValueError(f"p_range must have p > 0, got {p_range!r}")
@@ -288,7 +279,7 @@ class SoftArmSleeveEnv(SoftArmEnv):
                 "p_minus_p_eq": 1,
                 "elastica_error": 1,
             },
-            **{k: kwargs[k] for k in BASE_KWARGS},
+            kwargs=kwargs,
         )
 
     @property

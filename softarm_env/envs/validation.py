@@ -6,7 +6,9 @@ the value in the type the environment stores (float, int, tuple of floats, bool)
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -21,6 +23,7 @@ __all__ = [
     "check_load_ratio_value",
     "check_elements",
     "check_options",
+    "Param",
 ]
 
 
@@ -93,3 +96,47 @@ def check_options(options, allowed):
     if unknown:
         raise ValueError(f"options has unknown keys {unknown}; the keys of this environment are {sorted(allowed)}")
     return options
+
+
+@dataclasses.dataclass(frozen=True)
+class Param:
+    """One constructor argument: its documentation row and its check, from one place.
+
+    ``kind`` picks the check: "int" and "float" (``check_int`` / ``check_number`` on [low, high],
+    ``low_open`` excluding low), "bool", "choice" (one of ``choices``), or "custom" (``check``, a
+    function (name, value) -> value, or no check where the value is checked against the model).
+    The range of an int or float, and the choices, are appended to the documentation.
+    """
+
+    name: str
+    type: str
+    default: object
+    unit: str
+    doc: str
+    kind: str = "custom"
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple = ()
+    check: Callable | None = None
+
+    def validate(self, value):
+        """The checked value (ValueError naming the argument)."""
+        if self.kind == "int":
+            return check_int(self.name, value, self.low, self.high)
+        if self.kind == "float":
+            return check_number(self.name, value, self.low, self.high, low_open=self.low_open)
+        if self.kind == "bool":
+            return check_bool(self.name, value)
+        if self.kind == "choice":
+            return check_choice(self.name, value, self.choices)
+        return value if self.check is None else self.check(self.name, value)
+
+    def row(self):
+        """The Arguments-table row: | `name` | type | `default` | unit | description |."""
+        doc = self.doc
+        if self.kind in ("int", "float") and self.low is not None and self.high is not None:
+            lo, hi = (int(self.low), int(self.high)) if self.kind == "int" else (f"{self.low:g}", f"{self.high:g}")
+            doc += f", in {'(' if self.low_open else '['}{lo}, {hi}]"
+        default = f'"{self.default}"' if isinstance(self.default, str) else repr(self.default)
+        return f"| `{self.name}` | {self.type} | `{default}` | {self.unit} | {doc} |"
