@@ -95,7 +95,7 @@ def test_mujoco_env_keyword_arguments_reach_the_renderer():
         ({"max_geom": 0}, "max_geom"),
         ({"visual_options": {999: True}}, "visual_options"),
         ({"visual_options": {0: "yes"}}, "visual_options"),
-        ({"width": 15}, "width"),
+        ({"width": 0}, "width"),
         ({"height": 8193}, "height"),
         ({"synchronous_observation": 1}, "synchronous_observation"),
         ({"n_elements": 1}, "n_elements"),
@@ -118,8 +118,21 @@ def test_render_size_limits_are_documented(env_id):
     doc = _klass(env_id).__doc__
     for key in ("width", "height"):
         row = next(line for line in doc.splitlines() if f"| `{key}`" in line)
-        assert "in [16, 8192]" in row
-    gym.make(env_id, width=16, height=16).close()
+        assert "in [1, 8192]" in row
+    for kw in ({"width": 0}, {"height": 0}, {"width": 8193}):
+        with pytest.raises(ValueError, match=next(iter(kw))):
+            gym.make(env_id, **kw)
+
+
+def test_smallest_frames_render():
+    env = gym.make("SoftArmCatapult-v0", render_mode="rgb_array", width=1, height=1)
+    env.reset(seed=0)
+    assert env.render().shape == (1, 1, 3)
+    env.close()
+    env = gym.make("SoftArmCatapult-v0", render_mode="depth_array", width=3, height=2)
+    env.reset(seed=0)
+    assert env.render().shape == (2, 3)
+    env.close()
 
 
 def test_render_modes_follow_the_installed_gymnasium():

@@ -51,8 +51,9 @@ from .validation import Param, check_bool, check_choice, check_elements, check_i
 
 __all__ = ["SoftArmEnv", "RENDER_MODES", "SHARED_PARAMS", "MIN_RENDER_SIZE", "MAX_RENDER_SIZE", "arm_kwargs"]
 
-#: Render sizes [px] accepted for width and height (below 16 px MuJoCo's font atlas does not fit).
-MIN_RENDER_SIZE, MAX_RENDER_SIZE = 16, 8192
+#: Render sizes [px] accepted for width and height: MuJoCo's offscreen buffer takes any positive
+#: size (a 1 x 1 frame renders), and 8192 bounds the buffer's memory (256 MB of RGBA).
+MIN_RENDER_SIZE, MAX_RENDER_SIZE = 1, 8192
 
 
 def _render_modes():
