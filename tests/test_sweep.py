@@ -47,6 +47,23 @@ def test_iqm_curve_per_point():
     assert ci.shape == (2, 3) and np.all(ci[0] <= iqm) and np.all(iqm <= ci[1])
 
 
+def test_learning_curve_band_of_synthetic_runs(tmp_path):
+    from training.plot import eval_curves, plot_seed_bands
+
+    runs = []
+    for i, n in enumerate((4, 4, 3)):  # the third run stopped earlier: the curves end at its last point
+        run = tmp_path / f"run{i}"
+        run.mkdir()
+        t = 1000 * np.arange(1, n + 1)
+        np.savez(run / "evaluations.npz", timesteps=t, results=np.stack([t / 1000 + i - 0.5, t / 1000 + i + 0.5], axis=1))
+        runs.append(run)
+    t, curves = eval_curves(runs)
+    assert t.tolist() == [1000, 2000, 3000]
+    np.testing.assert_allclose(curves, [[1, 2, 3], [2, 3, 4], [3, 4, 5]])
+    out = plot_seed_bands({"synthetic": runs}, tmp_path / "curves.png", reps=200)
+    assert out.stat().st_size > 0
+
+
 def _eval_json(path, landing, **extra):
     ev = {"env_id": "SoftArmCatapult-v0", "algo": "sac", "episodes": 100, "mean_return": landing - 0.1,
           "mean_landing_distance": landing, "baselines": {"elastica_scripted": {"mean_landing_distance": 4.0}}, **extra}

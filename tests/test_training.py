@@ -137,3 +137,22 @@ def test_evaluate_env_kwargs_override_reaches_agent_and_baselines(tmp_path):
     at3 = evaluate(default, ElasticaCatapultPolicy(default), episodes=2, seed=ev["seed"])
     default.close()
     assert at3["mean_landing_distance"] != pytest.approx(direct["mean_landing_distance"])
+
+
+def test_results_table_shows_the_iqm_across_seeds(tmp_path):
+    import json
+
+    from training.results_table import table
+
+    folder = tmp_path / "SoftArmCatapult-v0"
+    folder.mkdir()
+    ev = {"env_id": "SoftArmCatapult-v0", "algo": "sac", "episodes": 100, "mean_landing_distance": 4.5,
+          "baselines": {"rigid_arm": {"mean_landing_distance": 1.26}},
+          "seeds": [{"mean_landing_distance": x} for x in (4.0, 4.5, 5.0)],
+          "aggregate": {"mean_landing_distance": {"iqm": 4.5, "ci95": [4.0, 5.0]}}}
+    (folder / "eval.json").write_text(json.dumps(ev))
+    lines = table(tmp_path).splitlines()
+    agent = next(line for line in lines if "sac agent" in line)
+    assert "| 4.50 (IQM 4.50, 95 % CI [4.00, 5.00], 3 seeds) | 100 |" in agent
+    rigid = next(line for line in lines if "| rigid_arm |" in line)
+    assert "IQM" not in rigid and "| 1.26 | analytic |" in rigid

@@ -1,5 +1,8 @@
 """Markdown results table of the shipped agents, read from training/models/<env id>/eval.json.
 
+The shipped agent's value; where the eval.json is an aggregate over training seeds
+(training/aggregate.py), its IQM and 95 % CI across the seeds next to it.
+
     python training/results_table.py            # prints the table (pasted into training/RESULTS.md)
 """
 
@@ -38,6 +41,16 @@ def _lookup(metrics, key):
     return metrics
 
 
+def _across_seeds(ev, key, fmt):
+    """" (IQM x, 95 % CI [a, b], n seeds)" of ``key`` when ``ev`` holds the aggregate of
+    training/aggregate.py, else ""."""
+    agg = ev.get("aggregate", {}).get(key)
+    if agg is None:
+        return ""
+    lo, hi = agg["ci95"]
+    return f" (IQM {fmt.format(agg['iqm'])}, 95 % CI [{fmt.format(lo)}, {fmt.format(hi)}], {len(ev.get('seeds', []))} seeds)"
+
+
 def table(models=MODELS) -> str:
     lines = ["| env | policy | metric | value | episodes | target |", "|---|---|---|---|---|---|"]
     for env_id, cols in COLUMNS.items():
@@ -52,7 +65,10 @@ def table(models=MODELS) -> str:
                 v = _lookup(m, key)
                 if v is not None:
                     eps = m.get("episodes", ev["episodes"]) if name != "rigid_arm" else "analytic"
-                    lines.append(f"| {env_id} | {name} | {title} | {fmt.format(v)} | {eps} | {TARGETS[env_id]} |")
+                    value = fmt.format(v)
+                    if m is ev:
+                        value += _across_seeds(ev, key, fmt)
+                    lines.append(f"| {env_id} | {name} | {title} | {value} | {eps} | {TARGETS[env_id]} |")
     return "\n".join(lines)
 
 
