@@ -114,7 +114,9 @@ class Agent:
         from .envs import register_envs
 
         register_envs()
-        return gym.make(self.env_id, **{**self.env_kwargs, **overrides})
+        # The spec itself, not its id: the agent was trained on exactly this version, and making
+        # it by id would warn whenever a newer version of the env is registered.
+        return gym.make(gym.registry[self.env_id], **{**self.env_kwargs, **overrides})
 
 
 def load_agent(model_dir, best=False) -> Agent:

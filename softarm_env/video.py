@@ -28,7 +28,7 @@ COLORS = {
     "rod": (0.12, 0.40, 0.85, 1.0),
     "tip": (0.85, 0.20, 0.15, 1.0),
     "trace": (0.90, 0.45, 0.00, 1.0),
-    "sleeve": (0.25, 0.25, 0.28, 0.6),
+    "sleeve": (0.30, 0.30, 0.33, 0.5),
     "ground": (0.62, 0.52, 0.38, 1.0),
     "ground_line": (0.30, 0.22, 0.12, 1.0),
     "target": (0.10, 0.65, 0.25, 1.0),
@@ -37,8 +37,9 @@ COLORS = {
 
 # Depths [m] of the drawn layers along the view axis z (the rod lies in z = 0 and, drawn at its
 # width, spans |z| <= w/2): the ground in front of the model's backdrop (z = -0.05) and behind the
-# rod, the translucent sleeve in front, so that the rod inside the sleeve shows through it.
-_Z = {"ground": -0.045, "ground_line": -0.044, "target": -0.04, "trace": -0.03, "tip": 0.03, "landing": 0.04, "sleeve": 0.05}
+# rod, the translucent sleeve in front, so that the rod inside the sleeve shows through it, and the
+# target's cross hairs in front of everything.
+_Z = {"ground": -0.045, "ground_line": -0.044, "target": -0.04, "trace": -0.03, "tip": 0.03, "landing": 0.04, "sleeve": 0.05, "cross": 0.08}
 
 
 def _geom_type(name):
@@ -93,6 +94,8 @@ class ArmVideo:
         p = u.arm.params
         self._rod_radius = max(0.5 * p.width, 1.5 / self.px_per_m)
         self._line = 1.0 / self.px_per_m  # half-width [m] of 2 px lines
+        tip_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "tip_mass_geom")
+        self._tip_radius = max(float(m.geom_size[tip_geom][0]) if tip_geom >= 0 else 0.015, 4 * self._line)
         self._sleeve_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "sleeve")
         chan = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "channel_upper")
         self._sleeve_length = 2.0 * float(m.geom_size[chan][0]) if chan >= 0 else p.sleeve_length
@@ -166,7 +169,10 @@ class ArmVideo:
             tol = float(getattr(u, "success_tolerance", 0.01))
             target = np.asarray(info["target"], float)
             self._disc(target, _Z["target"], max(tol, 5 * self._line), COLORS["target"][:3] + (0.45,))
-            self._disc(target, _Z["target"] + 1e-3, 2 * self._line, COLORS["target"])
+            # cross hairs in front of the tip mass, which covers the target when it is reached
+            arm = 2.5 * self._tip_radius
+            for d in ((arm, self._line), (self._line, arm)):
+                self._rect(target[0] - d[0], target[0] + d[0], target[1] - d[1], target[1] + d[1], _Z["cross"], COLORS["target"])
         if self._has_sleeve:
             pos = u.data.xpos[self._sleeve_body]
             mat = u.data.xmat[self._sleeve_body].reshape(3, 3)  # local +x: the rod's way out
@@ -183,7 +189,7 @@ class ArmVideo:
             pts = np.vstack([u.data.site_xpos[self._root_site, :2], pts])
         for a, b in zip(pts[:-1], pts[1:]):
             self._segment(a, b, 0.0, self._rod_radius, COLORS["rod"])
-        self._add("sphere", (max(0.02, 5 * self._line), 0, 0), (tip[0], tip[1], _Z["tip"]), COLORS["tip"])
+        self._add("sphere", (self._tip_radius, 0, 0), (tip[0], tip[1], _Z["tip"]), COLORS["tip"])
         image = r.render()
         return _draw_text(image, status_lines(u, info, t))
 
