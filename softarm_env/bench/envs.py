@@ -1,9 +1,11 @@
 r"""Environment costs: env steps/s, env.step overhead over its raw physics, elastica cost, vector scaling.
 
-For each registered id (``softarm_env.envs.ENV_IDS``):
+For each recommended id (the ``-v1`` ids of ``softarm_env.envs.ENV_IDS``):
 
 * ``env_steps_per_s``: a random-action rollout of ``gym.make(id)`` (the full wrapper stack a user
-  gets, resets included), steps per wall second.
+  gets, resets included), steps per wall second; ``env_steps_per_s_flex`` the same for the id's
+  ``-v0`` twin (the same task on the flex rod), in the same run, and ``env_speedup_over_flex``
+  their ratio.
 * ``env_overhead_ratio``: a random-action trajectory is recorded first; then, for every recorded
   state, ``env.unwrapped.step(action)`` and the ``frame_skip`` bare ``mujoco.mj_step`` calls it
   makes (``mj_step(model, data, nstep=frame_skip)``) are both timed from that same state,
@@ -107,10 +109,11 @@ def machine_parallelism(seconds=1.0):
 
 
 def env_ids():
+    """The recommended ids (-v1), each with the frozen id of the same task on the -v0 physics."""
     from ..envs import ENV_IDS, register_envs
 
     register_envs()
-    return tuple(ENV_IDS)
+    return {env_id: env_id[:-1] + "0" for env_id in ENV_IDS if env_id.endswith("-v1")}
 
 
 def random_actions(env_id, space, rng, n):
@@ -471,18 +474,20 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
 
 def measure_envs(quick=False, progress=print):
     """All env figures; returns dict with the binding keys and per-env details."""
-    ids = env_ids()
+    v0_of = env_ids()
+    ids = tuple(v0_of)
     n = 40 if quick else 300
-    steps_per_s, overhead, fraction, details, vector = {}, {}, {}, {}, {}
+    steps_per_s, steps_per_s_flex, overhead, fraction, details, vector = {}, {}, {}, {}, {}, {}
     for env_id in ids:
         steps_per_s[env_id] = env_throughput(env_id, n_steps=n)
+        steps_per_s_flex[env_id] = env_throughput(v0_of[env_id], n_steps=n)
         ov = step_overhead(env_id, n_steps=n)
         overhead[env_id] = ov["overhead_ratio"]
         fraction[env_id] = ov["elastica_fraction"]
         details[env_id] = dict(ov, env_steps_per_s=steps_per_s[env_id], env_steps_per_cpu_s=1e3 / ov["env_step_ms"])
         if progress:
             progress(
-                f"  {env_id}: {steps_per_s[env_id]:.0f} steps/s, overhead x{ov['overhead_ratio']:.3f}, "
+                f"  {env_id}: {steps_per_s[env_id]:.0f} steps/s ({v0_of[env_id]}: {steps_per_s_flex[env_id]:.0f}), overhead x{ov['overhead_ratio']:.3f}, "
                 f"elastica {ov['elastica_us']:.0f} us ({100 * ov['elastica_fraction']:.2f} %)"
             )
     scaling_ids = ids[:1] if quick else ids
@@ -521,6 +526,8 @@ def measure_envs(quick=False, progress=print):
         progress(f"  machine parallelism now (2 busy processes over 1): {parallelism:.2f}x")
     out = dict(
         env_steps_per_s=steps_per_s,
+        env_steps_per_s_flex=steps_per_s_flex,
+        env_speedup_over_flex={e: steps_per_s[e] / steps_per_s_flex[e] for e in ids},
         env_overhead_ratio=overhead,
         elastica_fraction=fraction,
         env_details=details,

@@ -13,9 +13,12 @@ analysis' assumptions: rod weight off, light rod) is
   sees: ``steps_per_s`` = physics steps per second of CPU time of one core (thread CPU time, so
   that other processes on a shared machine do not enter), best of 3.
 
-The installed MuJoCo decides the backend (``flex`` on MuJoCo 4, ``cable`` on 3.x). The ``cable``
-curve is measured by running this module in the MuJoCo 3 venv (``.venv-mj3``) as a subprocess:
-``python -m softarm_env.bench.physics --out FILE [--quick]`` writes the curve as JSON.
+Every backend the installed MuJoCo supports is measured (``chain`` and ``flex`` on MuJoCo 4,
+``chain`` and ``cable`` on 3.x). The ``cable`` curve is measured by running this module in the
+MuJoCo 3 venv (``.venv-mj3``) as a subprocess: ``python -m softarm_env.bench.physics --out FILE
+[--quick]`` writes its curves as JSON. :func:`steps_at_accuracy` reads a curve at a given tip
+error (log-log interpolation between the element counts that bracket it), for the speed ratios
+at equal accuracy.
 """
 
 from __future__ import annotations
@@ -33,7 +36,16 @@ import time
 import numpy as np
 
 
-__all__ = ["FULL_ELEMENTS", "QUICK_ELEMENTS", "LOAD_RATIOS", "accuracy_speed_curve", "raw_steps_per_s", "other_venv_curve"]
+__all__ = [
+    "FULL_ELEMENTS",
+    "QUICK_ELEMENTS",
+    "LOAD_RATIOS",
+    "accuracy_speed_curve",
+    "all_backends_curve",
+    "raw_steps_per_s",
+    "steps_at_accuracy",
+    "other_venv_curve",
+]
 
 FULL_ELEMENTS = (5, 10, 20, 40, 80)
 QUICK_ELEMENTS = (5, 10)
@@ -116,6 +128,31 @@ def accuracy_speed_curve(elements=FULL_ELEMENTS, load_ratios=LOAD_RATIOS, alpha=
     return curve
 
 
+def all_backends_curve(elements=FULL_ELEMENTS, quick=False, progress=None):
+    """``accuracy_speed_curve`` of every backend the installed MuJoCo supports, in one list."""
+    from ..models import available_backends
+
+    return [row for b in available_backends() for row in accuracy_speed_curve(elements, backend=b, quick=quick, progress=progress)]
+
+
+def steps_at_accuracy(curve, backend, tip_error):
+    """Physics steps/s of ``backend`` at the static tip error ``tip_error`` [l], or None if not bracketed.
+
+    Log-log interpolation between the two element counts of the curve whose errors bracket
+    ``tip_error`` (the error falls as a power of N, the cost grows as one); the coarsest count
+    that already meets it where the curve does not reach above it.
+    """
+    rows = sorted((r for r in curve if r["backend"] == backend and "error" not in r), key=lambda r: r["n_elements"])
+    for coarse, fine in zip(rows, rows[1:]):
+        e0, e1 = coarse["tip_error"], fine["tip_error"]
+        if e0 > tip_error >= e1 > 0:
+            f = math.log(tip_error / e0) / math.log(e1 / e0)
+            return math.exp(math.log(coarse["steps_per_s"]) + f * math.log(fine["steps_per_s"] / coarse["steps_per_s"]))
+    if rows and rows[0]["tip_error"] <= tip_error:
+        return rows[0]["steps_per_s"]
+    return None
+
+
 def other_venv_curve(python, quick=False, timeout=900):
     """Run this module under another interpreter (e.g. the MuJoCo 3 venv for ``cable``).
 
@@ -145,7 +182,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
     elements = QUICK_ELEMENTS if args.quick else FULL_ELEMENTS
-    curve = accuracy_speed_curve(elements, quick=args.quick)
+    curve = all_backends_curve(elements, quick=args.quick)
     pathlib.Path(args.out).write_text(json.dumps(dict(curve=curve, python=sys.executable)))
     return 0
 

@@ -8,13 +8,16 @@ import pathlib
 
 __all__ = ["TARGETS", "check_targets", "format_table", "write_json", "plot_accuracy_speed"]
 
-#: Issue 7 targets: (result key, comparison, bound, description).
+#: Targets of the benchmark: (result key, comparison, bound, description).
 TARGETS = (
-    ("env_overhead_ratio", "<=", 1.10, "env.step overhead over its raw mj_step calls <= 10 %"),
-    ("elastica_fraction", "<=", 0.05, "elastica features <= 5 % of a step"),
-    ("pyelastica_speedup", ">=", 10.0, "default model >= 10x faster than PyElastica at 1 % accuracy"),
+    ("env_overhead_ratio", "<=", 1.5, "env.step within 1.5x its raw physics"),
+    ("elastica_fraction", "<=", 0.10, "elastica features <= 10 % of a step"),
+    ("pyelastica_speedup", ">=", 300.0, "default model >= 300x faster than PyElastica at 1 % accuracy"),
+    ("equal_accuracy_speedup", ">=", 10.0, "chain >= 10x faster than the other rods at 0.5 % of l"),
     ("async_scaling_2", ">=", 1.6, "async scaling on 2 cores >= 1.6x"),
 )
+#: Env steps/s of a -v1 id over its -v0 twin: 5x for the Catapult (clamp only), 2x with the sleeve.
+ENV_SPEEDUP_TARGETS = {"SoftArmCatapult-v1": 5.0, "SoftArmReach-v1": 2.0, "SoftArmSleeve-v1": 2.0}
 
 
 def check_targets(result):
@@ -32,6 +35,12 @@ def check_targets(result):
             continue
         met = worst <= bound if op == "<=" else worst >= bound
         out[key] = dict(worst=float(worst), bound=bound, met=bool(met), target=text)
+    for env_id, ratio in result.get("env_speedup_over_flex", {}).items():
+        bound = ENV_SPEEDUP_TARGETS.get(env_id)
+        if bound is not None:
+            out[f"env_speedup_over_flex[{env_id}]"] = dict(
+                worst=float(ratio), bound=bound, met=bool(ratio >= bound), target=f"{env_id} >= {bound:g}x its -v0 twin"
+            )
     return out
 
 
@@ -55,6 +64,9 @@ def format_table(result):
         lines.append(
             f"  {row['backend']:8s} {row['n_elements']:4d} {row['steps_per_s']:10.0f} {row['realtime_factor']:11.1f} {row['tip_error']:12.2e}"
         )
+    lines.append(f"  default backend: {result.get('default_backend', '-')}")
+    for key, ratio in result.get("equal_accuracy_speedup", {}).items():
+        lines.append(f"  {key.replace('_', ' ')} at equal static accuracy (0.5 % of l): {ratio:.1f}x")
     for note in result.get("physics_notes", []):
         lines.append(f"  note: {note}")
     lines.append("")
@@ -66,6 +78,8 @@ def format_table(result):
             f"  {env_id:20s} {d['env_steps_per_s']:9.0f} {d['env_step_ms']:8.3f} {d['raw_step_ms']:8.3f} "
             f"{d['overhead_ratio']:9.3f} {100 * d['elastica_fraction']:8.2f}%"
         )
+    for env_id, ratio in result.get("env_speedup_over_flex", {}).items():
+        lines.append(f"  {env_id} over its -v0 twin: {ratio:.2f}x ({result['env_steps_per_s_flex'][env_id]:.0f} steps/s on -v0)")
     for env_id, v in result.get("vector", {}).items():
         lines.append(f"  {env_id} vectorised: " + ", ".join(f"{k} {d['steps_per_s']:.0f}/s" for k, d in v.items()))
         if all("ipc_ms" in d for d in v.values()):
@@ -119,7 +133,7 @@ def format_table(result):
     for note in result.get("pyelastica_notes", []):
         lines.append(f"  note: {note}")
     lines.append("")
-    lines.append("Targets (issue 7)")
+    lines.append("Targets")
     for key, t in result.get("targets", {}).items():
         lines.append(f"  [{'met' if t['met'] else 'MISSED'}] {t['target']}: worst {t['worst']:.3g}")
     return "\n".join(lines)

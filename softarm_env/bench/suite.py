@@ -10,7 +10,10 @@ import time
 from . import report
 from .timing import cpu_count, load_average
 
-__all__ = ["run_bench", "mj3_python"]
+__all__ = ["run_bench", "mj3_python", "equal_accuracy_speedups", "EQUAL_ACCURACY"]
+
+#: Static tip error [l] at which the backends' speeds are compared (the accuracy bar of the models).
+EQUAL_ACCURACY = 5e-3
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
@@ -21,16 +24,32 @@ def mj3_python():
     return pathlib.Path(env) if env else REPO / ".venv-mj3" / "bin" / "python"
 
 
+def equal_accuracy_speedups(curve, tip_error=EQUAL_ACCURACY):
+    """{"chain_over_<other>": ratio of raw physics steps/s at the same static tip error} (bracketed only)."""
+    from .physics import steps_at_accuracy
+
+    chain = steps_at_accuracy(curve, "chain", tip_error)
+    out = {}
+    for other in sorted({r["backend"] for r in curve} - {"chain"}):
+        rate = steps_at_accuracy(curve, other, tip_error)
+        if chain and rate:
+            out[f"chain_over_{other}"] = chain / rate
+    return out
+
+
 def run_bench(json_path: str | None = None, quick: bool = False, *, plot_path: str | None = None, progress=print) -> dict:
     """Run the benchmark, print its table, write the JSON (if ``json_path``) and return the result.
 
-    Binding keys: env_steps_per_s, env_overhead_ratio, elastica_fraction {env id: float};
-    pyelastica_speedup {case: float}; async_scaling_2 float; physics [{backend, n_elements,
-    steps_per_s, tip_error}]. ``quick`` runs a reduced version of every part (a smoke test of the
+    Binding keys: env_steps_per_s, env_overhead_ratio, elastica_fraction {v1 env id: float};
+    env_steps_per_s_flex {v1 env id: float} (the same task on the -v0 physics, its -v0 id, in the
+    same run); pyelastica_speedup {case: float}; async_scaling_2 float; physics [{backend,
+    n_elements, steps_per_s, tip_error}] for every backend; default_backend str;
+    equal_accuracy_speedup {"chain_over_flex": float} at a static tip error of 0.5 % of l. ``quick`` runs a reduced version of every part (a smoke test of the
     bench: its numbers are not measurements). ``plot_path`` also writes the accuracy–speed plot.
     """
     import mujoco
 
+    from ..models import resolve_backend
     from . import batch, envs, physics, pyelastica_compare
 
     say = progress or (lambda *_: None)
@@ -49,7 +68,7 @@ def run_bench(json_path: str | None = None, quick: bool = False, *, plot_path: s
 
     say("physics: accuracy–speed curve")
     elements = physics.QUICK_ELEMENTS if quick else physics.FULL_ELEMENTS
-    curve = physics.accuracy_speed_curve(elements, quick=quick, progress=lambda r: say(f"  {r}") if not quick else None)
+    curve = physics.all_backends_curve(elements, quick=quick, progress=lambda r: say(f"  {r}") if not quick else None)
     notes = []
     other = mj3_python()
     if mujoco.__version__.startswith("3"):
@@ -57,13 +76,15 @@ def run_bench(json_path: str | None = None, quick: bool = False, *, plot_path: s
     elif other.exists():
         say(f"physics: cable backend in {other}")
         cable, note = physics.other_venv_curve(other, quick=quick)
-        curve += cable
+        curve += [row for row in cable if row["backend"] == "cable"]
         if note:
             notes.append(note)
     else:
         notes.append(f"no MuJoCo 3 venv at {other} (set SOFTARM_MJ3_PYTHON): cable backend skipped")
     result["physics"] = curve
     result["physics_notes"] = notes
+    result["default_backend"] = resolve_backend("auto")
+    result["equal_accuracy_speedup"] = equal_accuracy_speedups(curve)
 
     say("batch: mujoco.rollout sweep")
     nstep = 100 if quick else 1000

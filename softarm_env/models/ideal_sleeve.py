@@ -36,7 +36,7 @@ import math
 
 import mujoco
 
-from .chain import INNER_STIFFNESS_FACTOR, hinge_compliance_length
+from .chain import INNER_STIFFNESS_FACTOR
 
 __all__ = ["IdealSleeve"]
 
@@ -59,46 +59,55 @@ class IdealSleeve:
         self._h = h
         self._total = rod_length
         self._b = bending_stiffness
+        self._b_over_h = bending_stiffness / h
         self._phi_min = 1.0 / INNER_STIFFNESS_FACTOR
         self._ray_k = rayleigh_stiffness
         # Mass-proportional part of each hinge's damping (chain.add_chain): the same for every segment.
         self._ray_m = float(model.dof_damping[self._dadr[0]]) - rayleigh_stiffness * float(model.jnt_stiffness[hinges[0]])
         self._stiffness, self._damping = model.jnt_stiffness, model.dof_damping
         self._qpos, self._qfrc = data.qpos, data.qfrc_applied
-        self._window = ()
+        self._exit = None  # index i0 of the first exit hinge at the last update
         self.exit_moment = 0.0
         self.force = 0.0
 
-    def _set(self, i, outer_length):
-        """Stiffness and damping of hinge i; returns its hat weight w_i of eq. (1) (0 where k is capped)."""
-        x = (i * self._h - (self._total - outer_length)) / self._h
-        phi = hinge_compliance_length(x)
-        k = self._b / (self._h * max(phi, self._phi_min))
+    def _set(self, i, phi):
+        k = self._b_over_h / max(phi, self._phi_min)
         self._stiffness[self._jnt[i]] = k
         self._damping[self._dadr[i]] = self._ray_k * k + self._ray_m
-        return max(1.0 - abs(x), 0.0) if phi > self._phi_min else 0.0
+        return k
 
     def update(self):
         """Hinge stiffnesses at the current slide position, then the exit force of eq. (1) on the slide.
 
-        Called before every physics step. The exit hinges are i0 and i0 + 1 with xi_i0 in (-h, 0];
-        when the exit passes a hinge the whole rod is re-evaluated once, otherwise only the exit
-        hinges and their neighbours change.
+        Called before every physics step. The exit hinges are i0 and i0 + 1, with x = xi_i0 / h in
+        (-1, 0]: Phi = (1 + x)^2 / 2 and 1 - x^2 / 2, hat weights 1 + x and -x. Hinges below i0 are
+        inside (capped), hinges above i0 + 1 are bulk springs; when the exit passes a hinge, the
+        ones that left the exit pair are set to those values (the whole rod after a larger jump).
         """
         ell = float(self._qpos[self._slide_q])
-        i0 = int(math.floor((self._total - ell) / self._h))
-        window = range(max(i0 - 1, 0), min(i0 + 3, self._n))
-        if window != self._window:
-            for i in range(self._n):
-                self._set(i, ell)
-            self._window = window
+        u = (self._total - ell) / self._h
+        i0 = math.floor(u)
+        x = i0 - u
+        n = self._n
+        if i0 != self._exit:
+            if self._exit is None or abs(i0 - self._exit) > 1:
+                lo, hi = 0, n
+            else:
+                lo, hi = max(min(i0, self._exit) - 1, 0), min(max(i0, self._exit) + 3, n)
+            for i in range(lo, hi):
+                self._set(i, 0.0 if i < i0 else 1.0)
+            self._exit = i0
         force = moment = 0.0
-        for i in window:
-            w = self._set(i, ell)
-            if w > 0.0:
-                m_i = -float(self._stiffness[self._jnt[i]]) * float(self._qpos[self._qadr[i]])
+        if 0 <= i0 < n:
+            w = 1.0 + x
+            m_i = -self._set(i0, 0.5 * w * w) * float(self._qpos[self._qadr[i0]])
+            if w * w > 2.0 * self._phi_min:
                 force += w * m_i * m_i
                 moment += w * m_i
+        if 0 <= i0 + 1 < n:
+            m_i = -self._set(i0 + 1, 1.0 - 0.5 * x * x) * float(self._qpos[self._qadr[i0 + 1]])
+            force -= x * m_i * m_i
+            moment -= x * m_i
         self.exit_moment = moment
         self.force = force / (2.0 * self._b)
         self._qfrc[self._slide_d] = self.force
