@@ -130,8 +130,15 @@ def open_loop_throw(env, speed, release_step, seed):
     return float(info.get("landing_distance", 0.0))
 
 
-def best_open_loop_throw(env_id="SoftArmCatapult-v0", load_ratio=3.0, seeds=range(5), speeds=OPEN_LOOP_SPEEDS,
-                         release_steps=None, refine=2, **env_kwargs):
+def best_open_loop_throw(
+    env_id="SoftArmCatapult-v0",
+    load_ratio=3.0,
+    seeds=range(5),
+    speeds=OPEN_LOOP_SPEEDS,
+    release_steps=None,
+    refine=2,
+    **env_kwargs,
+):
     r"""Best open-loop throw: a constant clamp speed, the release commanded from step k on.
 
     The action is (speed, -1) before step k and (speed, +1) from step k on (the env releases after
@@ -283,7 +290,9 @@ class ElasticaReachPolicy:
         l_min, l_max = u.length_range
         l_cmd = min(max(ell_t + self._dl, l_min), l_max)
         if u.action_mode == "setpoint":  # the env's own servo (gains setpoint_gains) tracks the commands
-            return np.clip([a_cmd / SETPOINT_ANGLE, 2.0 * (l_cmd - l_min) / (l_max - l_min) - 1.0], -1.0, 1.0).astype(np.float32)
+            return np.clip([a_cmd / SETPOINT_ANGLE, 2.0 * (l_cmd - l_min) / (l_max - l_min) - 1.0], -1.0, 1.0).astype(
+                np.float32
+            )
         a0 = np.clip(self.angle_gain * (a_cmd - alpha) / u._w_speed, -1.0, 1.0)
         a1 = np.clip(self.length_gain * (l_cmd - ell) / u._v_feed, -1.0, 1.0)
         return np.array([a0, a1], dtype=np.float32)

@@ -19,7 +19,9 @@ def _rigid_arm():
     register_envs()
     env = gym.make(ENV_ID)
     u = env.unwrapped
-    x, _ = rigid_arm_throw(u.arm_length, u.max_clamp_speed, ground_depth=-u.ground_y / u.arm_length, gravity=u.arm.params.gravity)
+    x, _ = rigid_arm_throw(
+        u.arm_length, u.max_clamp_speed, ground_depth=-u.ground_y / u.arm_length, gravity=u.arm.params.gravity
+    )
     env.close()
     return x
 

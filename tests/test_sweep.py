@@ -55,7 +55,9 @@ def test_learning_curve_band_of_synthetic_runs(tmp_path):
         run = tmp_path / f"run{i}"
         run.mkdir()
         t = 1000 * np.arange(1, n + 1)
-        np.savez(run / "evaluations.npz", timesteps=t, results=np.stack([t / 1000 + i - 0.5, t / 1000 + i + 0.5], axis=1))
+        np.savez(
+            run / "evaluations.npz", timesteps=t, results=np.stack([t / 1000 + i - 0.5, t / 1000 + i + 0.5], axis=1)
+        )
         runs.append(run)
     t, curves = eval_curves(runs)
     assert t.tolist() == [1000, 2000, 3000]
@@ -65,8 +67,15 @@ def test_learning_curve_band_of_synthetic_runs(tmp_path):
 
 
 def _eval_json(path, landing, **extra):
-    ev = {"env_id": "SoftArmCatapult-v0", "algo": "sac", "episodes": 100, "mean_return": landing - 0.1,
-          "mean_landing_distance": landing, "baselines": {"elastica_scripted": {"mean_landing_distance": 4.0}}, **extra}
+    ev = {
+        "env_id": "SoftArmCatapult-v0",
+        "algo": "sac",
+        "episodes": 100,
+        "mean_return": landing - 0.1,
+        "mean_landing_distance": landing,
+        "baselines": {"elastica_scripted": {"mean_landing_distance": 4.0}},
+        **extra,
+    }
     path.write_text(json.dumps(ev))
     return path
 
@@ -92,9 +101,18 @@ def test_search_space_and_trial_command_line():
     pytest.importorskip("ray")
     from training.sweep import param_space, train_argv
 
-    spec = {"env": "SoftArmReach-v0", "algo": "sac", "timesteps": 300, "train": {"eval_freq": 100},
-            "evaluation": {}, "space": {"seed": {"grid": [0, 1]}, "env_kwargs": {"target_mode": "optimal"},
-                                        "hyperparams": {"learning_rate": {"loguniform": [1e-4, 1e-3]}, "policy_kwargs": {"net_arch": [16]}}}}
+    spec = {
+        "env": "SoftArmReach-v0",
+        "algo": "sac",
+        "timesteps": 300,
+        "train": {"eval_freq": 100},
+        "evaluation": {},
+        "space": {
+            "seed": {"grid": [0, 1]},
+            "env_kwargs": {"target_mode": "optimal"},
+            "hyperparams": {"learning_rate": {"loguniform": [1e-4, 1e-3]}, "policy_kwargs": {"net_arch": [16]}},
+        },
+    }
     space = param_space(spec)
     assert space["seed"] == {"grid_search": [0, 1]}
     assert type(space["hyperparams"]["learning_rate"]).__name__ == "Float"

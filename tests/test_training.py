@@ -27,7 +27,9 @@ TINY = {
 }
 STEPS = 300
 DEFAULT_COMBOS = [("ppo", "SoftArmCatapult-v0"), ("sac", "SoftArmReach-v0"), ("td3", "SoftArmSleeve-v0")]
-ALL_COMBOS = [(a, e) for a in ("ppo", "sac", "td3") for e in ("SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0")]
+ALL_COMBOS = [
+    (a, e) for a in ("ppo", "sac", "td3") for e in ("SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0")
+]
 
 
 def _env_available(env_id):
@@ -41,10 +43,27 @@ def _train(tmp_path, algo, env_id, n_envs=1):
     if not _env_available(env_id):
         pytest.skip(f"{env_id} is not implemented yet")
     cmd = [
-        sys.executable, str(ROOT / "training" / "train.py"),
-        "--env", env_id, "--algo", algo, "--timesteps", str(STEPS), "--seed", "3",
-        "--n-envs", str(n_envs), "--log-folder", str(tmp_path), "--eval-freq", "300", "--eval-episodes", "1",
-        "--no-progress", "--hyperparams", *TINY[algo],
+        sys.executable,
+        str(ROOT / "training" / "train.py"),
+        "--env",
+        env_id,
+        "--algo",
+        algo,
+        "--timesteps",
+        str(STEPS),
+        "--seed",
+        "3",
+        "--n-envs",
+        str(n_envs),
+        "--log-folder",
+        str(tmp_path),
+        "--eval-freq",
+        "300",
+        "--eval-episodes",
+        "1",
+        "--no-progress",
+        "--hyperparams",
+        *TINY[algo],
     ]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=240)
@@ -97,11 +116,28 @@ def test_tiny_training_with_subproc_envs(tmp_path):
 
 def test_cli_rejects_unknown_env_and_bad_override(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    base = [sys.executable, str(ROOT / "training" / "train.py"), "--algo", "ppo", "--log-folder", str(tmp_path), "--timesteps", "10"]
-    proc = subprocess.run(base + ["--env", "NoSuchEnv-v0"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    base = [
+        sys.executable,
+        str(ROOT / "training" / "train.py"),
+        "--algo",
+        "ppo",
+        "--log-folder",
+        str(tmp_path),
+        "--timesteps",
+        "10",
+    ]
+    proc = subprocess.run(
+        base + ["--env", "NoSuchEnv-v0"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode != 0 and "NoSuchEnv-v0" in proc.stderr
-    proc = subprocess.run(base + ["--env", "SoftArmCatapult-v0", "--hyperparams", "n_steps"], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        base + ["--env", "SoftArmCatapult-v0", "--hyperparams", "n_steps"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode != 0 and "key=value" in proc.stderr
 
 
@@ -120,8 +156,22 @@ def test_evaluate_env_kwargs_override_reaches_agent_and_baselines(tmp_path):
     if not (model / "model.zip").is_file():
         pytest.skip("no shipped Catapult agent")
     out = tmp_path / "eval.json"
-    assert evaluate_main(["--model", str(model), "--episodes", "2", "--no-video", "--json", str(out),
-                          "--env-kwargs", "load_ratio_range=[4,4]"]) == 0
+    assert (
+        evaluate_main(
+            [
+                "--model",
+                str(model),
+                "--episodes",
+                "2",
+                "--no-video",
+                "--json",
+                str(out),
+                "--env-kwargs",
+                "load_ratio_range=[4,4]",
+            ]
+        )
+        == 0
+    )
     ev = json.loads(out.read_text())
     assert ev["env_kwargs"]["load_ratio_range"] == [4, 4] and ev["env_kwargs_override"] == {"load_ratio_range": [4, 4]}
     for key in ("env_id", "episodes", "mean_landing_distance", "baselines", "check"):
@@ -132,7 +182,9 @@ def test_evaluate_env_kwargs_override_reaches_agent_and_baselines(tmp_path):
     env.reset(seed=0)
     assert env.unwrapped.load_ratio == 4.0
     env.close()
-    assert ev["baselines"]["elastica_scripted"]["mean_landing_distance"] == pytest.approx(direct["mean_landing_distance"], abs=1e-12)
+    assert ev["baselines"]["elastica_scripted"]["mean_landing_distance"] == pytest.approx(
+        direct["mean_landing_distance"], abs=1e-12
+    )
     default = gym.make("SoftArmCatapult-v0")
     at3 = evaluate(default, ElasticaCatapultPolicy(default), episodes=2, seed=ev["seed"])
     default.close()
@@ -146,10 +198,15 @@ def test_results_table_shows_the_iqm_across_seeds(tmp_path):
 
     folder = tmp_path / "SoftArmCatapult-v0"
     folder.mkdir()
-    ev = {"env_id": "SoftArmCatapult-v0", "algo": "sac", "episodes": 100, "mean_landing_distance": 4.5,
-          "baselines": {"rigid_arm": {"mean_landing_distance": 1.26}},
-          "seeds": [{"mean_landing_distance": x} for x in (4.0, 4.5, 5.0)],
-          "aggregate": {"mean_landing_distance": {"iqm": 4.5, "ci95": [4.0, 5.0]}}}
+    ev = {
+        "env_id": "SoftArmCatapult-v0",
+        "algo": "sac",
+        "episodes": 100,
+        "mean_landing_distance": 4.5,
+        "baselines": {"rigid_arm": {"mean_landing_distance": 1.26}},
+        "seeds": [{"mean_landing_distance": x} for x in (4.0, 4.5, 5.0)],
+        "aggregate": {"mean_landing_distance": {"iqm": 4.5, "ci95": [4.0, 5.0]}},
+    }
     (folder / "eval.json").write_text(json.dumps(ev))
     lines = table(tmp_path).splitlines()
     agent = next(line for line in lines if "sac agent" in line)

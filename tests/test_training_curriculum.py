@@ -20,7 +20,12 @@ def test_schedule_is_geometric_and_holds_at_the_end():
     assert c.tolerance(0) == pytest.approx(0.05)
     assert c.tolerance(500) == pytest.approx(np.sqrt(0.05 * 0.01))
     assert c.tolerance(1000) == pytest.approx(0.01) and c.tolerance(10**6) == pytest.approx(0.01)
-    for bad in (dict(start=0.0, end=0.01, steps=10), dict(start=0.05, end=-1.0, steps=10), dict(start=0.05, end=0.01, steps=0)):
+    bad_schedules = (
+        dict(start=0.0, end=0.01, steps=10),
+        dict(start=0.05, end=-1.0, steps=10),
+        dict(start=0.05, end=0.01, steps=0),
+    )
+    for bad in bad_schedules:
         with pytest.raises(ValueError, match="success_tolerance_curriculum"):
             SuccessToleranceCurriculum(**bad)
 

@@ -50,7 +50,9 @@ def _interval_estimates(scores, func, reps, seed):
 
     with warnings.catch_warnings():  # arch warns about the RandomState that rliable hands it
         warnings.simplefilter("ignore", FutureWarning)
-        point, ci = rly.get_interval_estimates({"x": scores}, func, reps=int(reps), random_state=np.random.RandomState(seed))
+        point, ci = rly.get_interval_estimates(
+            {"x": scores}, func, reps=int(reps), random_state=np.random.RandomState(seed)
+        )
     return point["x"], ci["x"]
 
 
@@ -69,7 +71,9 @@ def iqm_curve(curves, reps=2_000, seed=0):
     from rliable import metrics
 
     x = np.asarray(curves, dtype=float)[:, None, :]  # (runs, 1 task, points)
-    return _interval_estimates(x, lambda s: np.array([metrics.aggregate_iqm(s[..., j]) for j in range(s.shape[-1])]), reps, seed)
+    return _interval_estimates(
+        x, lambda s: np.array([metrics.aggregate_iqm(s[..., j]) for j in range(s.shape[-1])]), reps, seed
+    )
 
 
 def aggregate(per_seed, reps=REPS, seed=0) -> dict:
@@ -91,7 +95,7 @@ def aggregate_evaluations(paths, shipped=None, reps=REPS, seed=0) -> dict:
     env_ids = {ev.get("env_id") for ev in evals}
     if len(env_ids) != 1:
         raise ValueError(f"the evaluation JSONs are of different envs: {sorted(map(str, env_ids))}")
-    per_seed = [{"source": p.as_posix(), **seed_metrics(ev)} for p, ev in zip(paths, evals)]
+    per_seed = [{"source": p.as_posix(), **seed_metrics(ev)} for p, ev in zip(paths, evals, strict=True)]
     base = json.loads(Path(shipped).read_text()) if shipped else evals[0]
     out = {k: v for k, v in base.items() if k not in ("seeds", "aggregate")}
     out["seeds"] = per_seed

@@ -44,8 +44,13 @@ def build_parser():
     p.add_argument("--no-video", action="store_true")
     p.add_argument("--no-baselines", action="store_true")
     p.add_argument("--best", action="store_true", help="use best_model.zip (EvalCallback) instead of model.zip")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
-                   help="override the agent's env kwargs for the agent and every baseline, e.g. load_ratio_range=[4,4]")
+    p.add_argument(
+        "--env-kwargs",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override the agent's env kwargs for the agent and every baseline, e.g. load_ratio_range=[4,4]",
+    )
     return p
 
 

@@ -23,7 +23,10 @@ COLUMNS = {
         ("optimal_mode.length_within_5_percent", "optimal mode: l within 5 % of l*", "{:.0%}"),
     ],
     "SoftArmCatapult-v0": [("mean_landing_distance", "landing distance / l", "{:.2f}")],
-    "SoftArmSleeve-v0": [("success_rate", "hold rate", "{:.0%}"), ("mean_final_error", "final abs(l/l0 - 1)", "{:.3f}")],
+    "SoftArmSleeve-v0": [
+        ("success_rate", "hold rate", "{:.0%}"),
+        ("mean_final_error", "final abs(l/l0 - 1)", "{:.3f}"),
+    ],
 }
 TARGETS = {
     "SoftArmReach-v0": "success >= 90 %; optimal mode: l within 5 % of l*",
@@ -42,13 +45,14 @@ def _lookup(metrics, key):
 
 
 def _across_seeds(ev, key, fmt):
-    """" (IQM x, 95 % CI [a, b], n seeds)" of ``key`` when ``ev`` holds the aggregate of
+    """ " (IQM x, 95 % CI [a, b], n seeds)" of ``key`` when ``ev`` holds the aggregate of
     training/aggregate.py, else ""."""
     agg = ev.get("aggregate", {}).get(key)
     if agg is None:
         return ""
     lo, hi = agg["ci95"]
-    return f" (IQM {fmt.format(agg['iqm'])}, 95 % CI [{fmt.format(lo)}, {fmt.format(hi)}], {len(ev.get('seeds', []))} seeds)"
+    n = len(ev.get("seeds", []))
+    return f" (IQM {fmt.format(agg['iqm'])}, 95 % CI [{fmt.format(lo)}, {fmt.format(hi)}], {n} seeds)"
 
 
 def table(models=MODELS) -> str:

@@ -109,8 +109,17 @@ def _key_values(d):
 
 def train_argv(config, log_folder) -> list:
     """The train.py command line of a trial config."""
-    argv = ["--env", config["env"], "--algo", config["algo"], "--seed", str(int(config["seed"])),
-            "--log-folder", str(log_folder), "--no-progress"]
+    argv = [
+        "--env",
+        config["env"],
+        "--algo",
+        config["algo"],
+        "--seed",
+        str(int(config["seed"])),
+        "--log-folder",
+        str(log_folder),
+        "--no-progress",
+    ]
     if config.get("timesteps") is not None:
         argv += ["--timesteps", str(int(config["timesteps"]))]
     for key, value in (config.get("train") or {}).items():
@@ -125,8 +134,15 @@ def train_argv(config, log_folder) -> list:
 def evaluate_argv(config, run) -> list:
     """The evaluate.py command line of a trial's final evaluation (no video)."""
     ev = config.get("evaluation") or {}
-    argv = ["--model", str(run), "--json", str(Path(run) / "eval.json"), "--no-video",
-            "--episodes", str(int(ev.get("episodes", 100)))]
+    argv = [
+        "--model",
+        str(run),
+        "--json",
+        str(Path(run) / "eval.json"),
+        "--no-video",
+        "--episodes",
+        str(int(ev.get("episodes", 100))),
+    ]
     if "seed" in ev:
         argv += ["--seed", str(int(ev["seed"]))]
     if not ev.get("baselines", True):
@@ -207,8 +223,12 @@ def init_ray(address=None, num_cpus=None):
     if ray.is_initialized():
         return False
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
-    runtime_env = {"env_vars": {"PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep),
-                                "MPLBACKEND": "Agg"}}
+    runtime_env = {
+        "env_vars": {
+            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep),
+            "MPLBACKEND": "Agg",
+        }
+    }
     if address:
         ray.init(address=address, runtime_env=runtime_env)
     else:
@@ -244,10 +264,15 @@ def run_sweep(spec, storage=DEFAULT_STORAGE, address=None, num_cpus=None, max_co
                 trainable,
                 param_space=space,
                 tune_config=tune.TuneConfig(
-                    metric=spec["metric"], mode=spec["mode"], search_alg=search_alg,
-                    num_samples=int(spec["num_samples"]), max_concurrent_trials=max_concurrent,
+                    metric=spec["metric"],
+                    mode=spec["mode"],
+                    search_alg=search_alg,
+                    num_samples=int(spec["num_samples"]),
+                    max_concurrent_trials=max_concurrent,
                 ),
-                run_config=tune.RunConfig(name=spec["name"], storage_path=str(storage), callbacks=[callback], verbose=0),
+                run_config=tune.RunConfig(
+                    name=spec["name"], storage_path=str(storage), callbacks=[callback], verbose=0
+                ),
             )
         results = tuner.fit()
         errors = [r.error for r in results if r.error is not None]
@@ -263,15 +288,21 @@ def run_sweep(spec, storage=DEFAULT_STORAGE, address=None, num_cpus=None, max_co
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("spec", help="sweep YAML (training/sweeps/*.yml)")
-    p.add_argument("--address", default=None, help="Ray cluster address (e.g. auto, ray://host:10001); default: start Ray here")
+    p.add_argument(
+        "--address", default=None, help="Ray cluster address (e.g. auto, ray://host:10001); default: start Ray here"
+    )
     p.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local Ray (default: all)")
-    p.add_argument("--storage", default=str(DEFAULT_STORAGE), help="parent of the sweep folder (shared by all nodes on a cluster)")
+    p.add_argument(
+        "--storage", default=str(DEFAULT_STORAGE), help="parent of the sweep folder (shared by all nodes on a cluster)"
+    )
     p.add_argument("--name", default=None, help="sweep folder name (default: the YAML's name)")
     p.add_argument("--timesteps", type=int, default=None, help="override the env steps of every trial")
     p.add_argument("--max-concurrent", type=int, default=None, help="at most this many trials at once")
     args = p.parse_args(argv)
     spec = load_spec(args.spec, name=args.name, timesteps=args.timesteps)
-    folder = run_sweep(spec, storage=args.storage, address=args.address, num_cpus=args.num_cpus, max_concurrent=args.max_concurrent)
+    folder = run_sweep(
+        spec, storage=args.storage, address=args.address, num_cpus=args.num_cpus, max_concurrent=args.max_concurrent
+    )
     print((folder / "summary.md").read_text())
     print(f"sweep folder: {folder}")
     return 0

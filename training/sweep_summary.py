@@ -49,7 +49,7 @@ def group_trials(trials):
     keys = sorted({k for f in flat for k in f})
     varying = [k for k in keys if k != "seed" and len({json.dumps(f.get(k), sort_keys=True) for f in flat}) > 1]
     groups = {}
-    for f, (config, run) in zip(flat, trials):
+    for f, (config, run) in zip(flat, trials, strict=True):
         label = ", ".join(f"{k}={f.get(k)}" for k in varying) or f"{config['env']} {config['algo']}"
         groups.setdefault(label, []).append((int(config.get("seed", 0)), run))
     return {label: sorted(members) for label, members in groups.items()}
@@ -57,32 +57,50 @@ def group_trials(trials):
 
 def table(rows, metrics_order=METRICS):
     """Markdown table of the summary groups: one line per group and metric."""
-    lines = ["| configuration | metric | IQM | 95 % CI | seeds | baselines (same episodes) |", "|---|---|---|---|---|---|"]
+    lines = [
+        "| configuration | metric | IQM | 95 % CI | seeds | baselines (same episodes) |",
+        "|---|---|---|---|---|---|",
+    ]
     for g in rows:
-        order = [m for m in metrics_order if m in g["aggregate"]] + [m for m in g["aggregate"] if m not in metrics_order]
+        order = [m for m in metrics_order if m in g["aggregate"]] + [
+            m for m in g["aggregate"] if m not in metrics_order
+        ]
         for m in order:
             a = g["aggregate"][m]
-            base = ", ".join(f"{name} {b[m]:.4g}" for name, b in g["baselines"].items() if isinstance(b.get(m), (int, float)))
-            lines.append(f"| {g['label']} | {m} | {a['iqm']:.4g} | [{a['ci95'][0]:.4g}, {a['ci95'][1]:.4g}] "
-                         f"| {len(g['seeds'])} | {base or '-'} |")
+            base = ", ".join(
+                f"{name} {b[m]:.4g}" for name, b in g["baselines"].items() if isinstance(b.get(m), (int, float))
+            )
+            lines.append(
+                f"| {g['label']} | {m} | {a['iqm']:.4g} | [{a['ci95'][0]:.4g}, {a['ci95'][1]:.4g}] "
+                f"| {len(g['seeds'])} | {base or '-'} |"
+            )
     return "\n".join(lines)
 
 
 def write_summary(folder, metric=None, mode="max", reps=REPS):
-    """Aggregate the trials of the sweep folder ``folder``; write the files of the module doc; returns the summary dict."""
+    """Aggregate the trials of the sweep folder ``folder`` and write the files of the module doc.
+
+    Returns the summary dict (also ``summary.json``)."""
     from training.plot import plot_seed_bands
 
     folder = Path(folder)
     groups = group_trials(completed_trials(folder))
     rows = []
     for i, (label, members) in enumerate(groups.items()):
-        seeds, runs = zip(*members)
+        seeds, runs = zip(*members, strict=True)
         agg = aggregate_evaluations([r / "eval.json" for r in runs], reps=reps)
         out = folder / "groups" / str(i)
         out.mkdir(parents=True, exist_ok=True)
         (out / "eval.json").write_text(json.dumps({"label": label, **agg}, indent=2, default=float))
-        rows.append({"label": label, "seeds": list(seeds), "runs": [r.as_posix() for r in runs],
-                     "aggregate": agg["aggregate"], "baselines": agg.get("baselines", {})})
+        rows.append(
+            {
+                "label": label,
+                "seeds": list(seeds),
+                "runs": [r.as_posix() for r in runs],
+                "aggregate": agg["aggregate"],
+                "baselines": agg.get("baselines", {}),
+            }
+        )
     summary = {"folder": folder.as_posix(), "metric": metric, "mode": mode, "groups": rows}
     if metric is not None:
         ranked = [g for g in rows if metric in g["aggregate"]]
@@ -90,7 +108,9 @@ def write_summary(folder, metric=None, mode="max", reps=REPS):
         summary["best"] = pick(ranked, key=lambda g: g["aggregate"][metric]["iqm"])["label"] if ranked else None
     (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     (folder / "summary.md").write_text(table(rows) + "\n")
-    with_curves = {label: [r for _, r in members if (r / "evaluations.npz").is_file()] for label, members in groups.items()}
+    with_curves = {
+        label: [r for _, r in members if (r / "evaluations.npz").is_file()] for label, members in groups.items()
+    }
     with_curves = {k: v for k, v in with_curves.items() if v}
     if with_curves:
         plot_seed_bands(with_curves, folder / "curves.png", title=folder.name)

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import argparse
 import copy
-import functools
 import datetime
+import functools
 import os
 import platform
 import shutil
@@ -29,7 +29,15 @@ from training.common import ALGOS, load_hyperparams, make_registered_env, parse_
 
 # Keys of the YAML entries that are not constructor arguments of the algorithm.
 _RUN_KEYS = (
-    "n_timesteps", "n_envs", "normalize", "env_kwargs", "train_env_kwargs", "noise_type", "noise_std", "eval_freq", "eval_episodes",
+    "n_timesteps",
+    "n_envs",
+    "normalize",
+    "env_kwargs",
+    "train_env_kwargs",
+    "noise_type",
+    "noise_std",
+    "eval_freq",
+    "eval_episodes",
     "success_tolerance_curriculum",
 )
 # Episode-end info keys worth logging in the Monitor CSVs (the metrics of evaluate.py).
@@ -42,10 +50,14 @@ def build_parser():
     p.add_argument("--algo", required=True, choices=ALGOS)
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: YAML, else 1)")
-    p.add_argument("--vec-env", choices=("batched", "subproc", "dummy"), default="batched",
-                   help="vectorisation for n-envs > 1: softarm_env.sb3.vector.BatchedSubprocVecEnv (one block of envs per core, "
-                        "the first stepped by the main process, the others by worker processes), SB3's SubprocVecEnv "
-                        "(one process per env) or DummyVecEnv")
+    p.add_argument(
+        "--vec-env",
+        choices=("batched", "subproc", "dummy"),
+        default="batched",
+        help="vectorisation for n-envs > 1: softarm_env.sb3.vector.BatchedSubprocVecEnv (one block of envs per core, "
+        "the first stepped by the main process, the others by worker processes), SB3's SubprocVecEnv "
+        "(one process per env) or DummyVecEnv",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
     p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE")
@@ -56,17 +68,27 @@ def build_parser():
     p.add_argument("--torch-threads", type=int, default=1, help="torch CPU threads (the machine is shared)")
     p.add_argument("--max-minutes", type=float, default=None, help="stop after this wall time (the 1 h budget)")
     p.add_argument("--ship", default=None, help="copy model + stats + config into this folder at the end")
-    p.add_argument("--ship-best", action="store_true",
-                   help="with --ship: ship the EvalCallback's best checkpoint (and its VecNormalize stats) as the model")
-    p.add_argument("--final-eval", type=int, default=0, metavar="N",
-                   help="with --ship: then run training/evaluate.py on it over N episodes (writes eval.json + mp4)")
+    p.add_argument(
+        "--ship-best",
+        action="store_true",
+        help="with --ship: ship the EvalCallback's best checkpoint (and its VecNormalize stats) as the model",
+    )
+    p.add_argument(
+        "--final-eval",
+        type=int,
+        default=0,
+        metavar="N",
+        help="with --ship: then run training/evaluate.py on it over N episodes (writes eval.json + mp4)",
+    )
     p.add_argument("--verbose", type=int, default=0)
     return p
 
 
 def _next_run_dir(root: Path, env_id: str) -> Path:
     root.mkdir(parents=True, exist_ok=True)
-    n = 1 + max([int(p.name.rsplit("_", 1)[1]) for p in root.glob(f"{env_id}_*") if p.name.rsplit("_", 1)[1].isdigit()] or [0])
+    n = 1 + max(
+        [int(p.name.rsplit("_", 1)[1]) for p in root.glob(f"{env_id}_*") if p.name.rsplit("_", 1)[1].isdigit()] or [0]
+    )
     run = root / f"{env_id}_{n}"
     run.mkdir()
     return run
@@ -119,7 +141,6 @@ def train(args) -> Path:
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     from softarm_env.sb3.vector import BatchedSubprocVecEnv
-
     from training.callbacks import SaveVecNormalizeOnBest, SuccessToleranceCurriculum, TqdmCallback, WallClockLimit
 
     register()
@@ -144,7 +165,11 @@ def train(args) -> Path:
 
     run = _next_run_dir(Path(args.log_folder) / algo, env_id)
     info_keys = _probe_info_keys(env_id, train_env_kwargs)
-    vec_cls = {"batched": BatchedSubprocVecEnv, "subproc": SubprocVecEnv}.get(args.vec_env, DummyVecEnv) if n_envs > 1 else DummyVecEnv
+    vec_cls = (
+        {"batched": BatchedSubprocVecEnv, "subproc": SubprocVecEnv}.get(args.vec_env, DummyVecEnv)
+        if n_envs > 1
+        else DummyVecEnv
+    )
     env = make_vec_env(
         functools.partial(make_registered_env, env_id),
         n_envs=n_envs,
@@ -156,10 +181,21 @@ def train(args) -> Path:
         vec_env_kwargs={"step_in_main": True} if vec_cls is BatchedSubprocVecEnv else None,
     )
     # The evaluation env is separate and seeded apart from the training envs (seed + 10000).
-    eval_env = make_vec_env(functools.partial(make_registered_env, env_id), n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs, vec_env_cls=DummyVecEnv)
+    eval_env = make_vec_env(
+        functools.partial(make_registered_env, env_id),
+        n_envs=1,
+        seed=args.seed + 10_000,
+        env_kwargs=env_kwargs,
+        vec_env_cls=DummyVecEnv,
+    )
     if norm_kwargs is not None:
         env = VecNormalize(env, **norm_kwargs)
-        eval_env = VecNormalize(eval_env, training=False, norm_reward=False, **{k: v for k, v in norm_kwargs.items() if k not in ("norm_reward",)})
+        eval_env = VecNormalize(
+            eval_env,
+            training=False,
+            norm_reward=False,
+            **{k: v for k, v in norm_kwargs.items() if k not in ("norm_reward",)},
+        )
 
     config = {
         "env_id": env_id,
@@ -203,7 +239,9 @@ def train(args) -> Path:
             eval_freq=max(1, eval_freq // n_envs),
             log_path=str(run),
             best_model_save_path=str(run),
-            callback_on_new_best=SaveVecNormalizeOnBest(run / "best_vecnormalize.pkl") if norm_kwargs is not None else None,
+            callback_on_new_best=SaveVecNormalizeOnBest(run / "best_vecnormalize.pkl")
+            if norm_kwargs is not None
+            else None,
             deterministic=True,
             verbose=0,
         )
@@ -264,8 +302,12 @@ def ship(run: Path, dest: Path, best: bool = False) -> None:
 
     dest.mkdir(parents=True, exist_ok=True)
     prefix = "best_" if best else ""
-    names = {f"{prefix}model.zip": "model.zip", f"{prefix}vecnormalize.pkl": "vecnormalize.pkl",
-             "config.yml": "config.yml", "evaluations.npz": "evaluations.npz"}
+    names = {
+        f"{prefix}model.zip": "model.zip",
+        f"{prefix}vecnormalize.pkl": "vecnormalize.pkl",
+        "config.yml": "config.yml",
+        "evaluations.npz": "evaluations.npz",
+    }
     if best and not (run / "best_vecnormalize.pkl").exists():
         names["vecnormalize.pkl"] = "vecnormalize.pkl"
     for src, dst in names.items():
