@@ -44,7 +44,10 @@ def real(name, value, low=-math.inf, high=math.inf, *, low_open=False, high_open
 
 def reals(name, value, low=-math.inf, high=math.inf, *, low_open=False, high_open=False) -> np.ndarray:
     """``value`` as a float array (any shape), if every entry is a finite real in the interval."""
-    a = np.asarray(value) if not isinstance(value, (str, bytes)) else None
+    try:
+        a = np.asarray(value) if not isinstance(value, (str, bytes)) else None
+    except (TypeError, ValueError):  # ragged nesting
+        a = None
     if a is None or a.dtype.kind not in _REAL_KINDS:
         raise ValueError(f"{name} must be real numbers (int or float), got {value!r}")
     a = a.astype(float, copy=False)

@@ -40,6 +40,17 @@ psi -> psi + 2 pi j (same shape, clamp angle alpha + 2 pi j). The mapping psi_l 
 smooth function on the whole real line, so the equilibrium set at a given alpha is the root set
 of ``clamp_angle(omega_l, psi_l) - alpha``, and folds (snap-back) are its stationary points.
 
+Accuracy near the straight rod (a known limitation). For 1 - m < 1e-10, i.e. tip angles within
+2e-5 rad of 2 pi j, scipy's ``ellipj`` switches to an expansion to first order in 1 - m, which is
+wrong near u = K; u0 = K - omega_l lies there unless omega_l is large. Those near-straight
+equilibria (clamp angles below ~1e-5 cosh(omega_l) rad) then carry large relative errors in
+the tip angle and x, up to 1e-8 l in absolute terms (0.5 % of x at alpha = 1e-5, P = Pcr/2, and
+100 % at alpha = 1e-7, P = 1e-6 Pcr, against x = alpha tanh(omega_l) / omega_l + O(alpha^3));
+``clamp_fast`` shares them. The identities cn(K - w) = k' sd(w),
+dn(K - w) = k' nd(w), sn(K - w) = cd(w), E - eps(K - w) = eps(w) - m sn(w) cd(w) and
+1 - c cd(w) = m1 / (dn(w) (dn(w) + c cn(w))) (c = cos(psi_l/2)) evaluate the same closed form at
+w = omega_l, small there, without the loss.
+
 Stability (thesis sec. 3.3): the second variation is
     delta^2 V = 1/2 int_0^l (B eta'^2 + F cos(psi) eta^2) ds,   eta(0) = 0.
 Its Jacobi field from the free end, eta'' = omega^2 cos(psi) eta with eta(l) = 1, eta'(l) = 0, is
@@ -60,11 +71,12 @@ from scipy import integrate, optimize, special
 TWO_PI = 2.0 * math.pi
 
 #: P/Pcr over which the rotating-clamp closed form, evaluated with scipy.special, holds to ~5e-11
-#: (lengths / l, angles in rad; checked against 60-digit arithmetic). Below it the tip position,
-#: a difference of elliptic functions at K and K - omega_l divided by omega_l, loses digits as
-#: ~5e-15 / omega_l (3e-11 at the lower end). Above it the tip angles of the stable branch reach
-#: 1 - m < 1e-10, where ``ellipj`` switches to an expansion to first order in 1 - m that is wrong
-#: near u = -K, i.e. near the fold: at P/Pcr = 250 the tip is off by 2e-7 l.
+#: (lengths / l, angles in rad; checked against 60-digit arithmetic) for tip angles more than
+#: 2e-5 rad from the straight rod (see "Accuracy near the straight rod" above). Below the range
+#: the tip position, a difference of elliptic functions at K and K - omega_l divided by omega_l,
+#: loses digits as ~5e-15 / omega_l (3e-11 at the lower end). Above it the fold's tip angle falls
+#: below 2e-5, into the same first-order expansion of ``ellipj``: at P/Pcr = 250 the tip is off
+#: by 2e-7 l.
 LOAD_RATIO_RANGE = (1e-8, 200.0)
 
 #: Largest |clamp angle| [rad] accepted where the branch is 2 pi periodic: reducing alpha by

@@ -146,15 +146,17 @@ def radial_reach(load_ratio, phi) -> RadialReach:
     phi must lie in [0, pi] for P/Pcr <= 1 and in [0, phi_max(P/Pcr)] otherwise.
     """
     r = check_load_ratio(load_ratio)
-    phi = real("phi", phi)
+    top = math.pi if r <= 1.0 else phi_max(r)
+    phi = real("phi", phi, 0.0, top)
     out = _radial_reach(r, phi)
     if out is None:
-        top = math.pi if r <= 1.0 else phi_max(r)
         raise ValueError(f"phi must lie in [0, {top!r}] rad for load_ratio = {r} (the stable tip never reaches {phi!r})")
     return out
 
 
 def _radial_reach(r: float, phi: float, n_grid: int = _N_GRID) -> RadialReach | None:
+    if phi == 0.0:  # the hanging rod, where the search below has no sign change to bracket
+        return RadialReach(r, 0.0, 1.0, 0.0, 0.0)
     grid = _psi_grid(r, n_grid)
     _, x, y = _tip(r, grid)
     g = _tip_phi(x, y) - phi
@@ -163,7 +165,9 @@ def _radial_reach(r: float, phi: float, n_grid: int = _N_GRID) -> RadialReach | 
     for i in np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:])):
         if abs(g[i] - g[i + 1]) > math.pi:  # the 2 pi wrap of the polar angle, not a crossing
             continue
-        p = optimize.brentq(lambda q: float(_tip_phi(*_tip(r, q)[1:])) - phi, grid[i], grid[i + 1], xtol=1e-15)
+        # g[0] stands for the hanging rod at psi_l = 0, so the first bracket starts there
+        lo = 0.0 if i == 0 else grid[i]
+        p = optimize.brentq(lambda q: float(_tip_phi(*_tip(r, q)[1:])) - phi, lo, grid[i + 1], xtol=1e-15)
         a, xp, yp = (float(v) for v in _tip(r, p))
         rad = math.hypot(xp, yp)
         if best is None or rad > best.radius:

@@ -171,7 +171,9 @@ class FamilyTable:
 
     def _gather(self, abs_phi):
         q = np.sqrt(np.maximum(self.phi_f - abs_phi, 0.0))
-        j = np.minimum((q * self.inv_h).astype(np.intp), self.n - 2)
+        # NaN (a trial stage that left the admissible states, rejected by the step control) must not
+        # become a wild index.
+        j = np.clip(np.nan_to_num(q * self.inv_h), 0, self.n - 2).astype(np.intp)
         return q, q - j * self.h, self.rows[j]
 
     def __call__(self, abs_phi):

@@ -250,7 +250,7 @@ def transition_loads(alphas, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, 
 
     Returns a list of :class:`TransitionResult`, one per alpha.
     """
-    alphas = np.atleast_1d(reals("alpha", alphas, 0.0, 0.5 * math.pi)).tolist()
+    alphas = reals("alphas", alphas, 0.0, 0.5 * math.pi).ravel().tolist()
     checked = [_check_alpha_zeta(a, damping_ratio) for a in alphas]
     zeta = checked[0][1] if checked else real("damping_ratio", damping_ratio, 0.0, math.inf)
     rtol = real("rtol", rtol, 0.0, 0.1, low_open=True)

@@ -174,7 +174,9 @@ def _switch_value(Y):
 def _rhs(Y, prm, large):
     fx, fy, _, ell, *_ = _mechanics(Y, prm, large)
     u, v = Y[:, 2], Y[:, 3]
-    cm = 2.0 * prm.zeta * np.sqrt(3.0 * prm.kw / ell**3)  # c / m, eq. (12.3)
+    # A trial stage can overshoot to ell < 0; its NaN fails the error norm and the step is retried.
+    with np.errstate(invalid="ignore"):
+        cm = 2.0 * prm.zeta * np.sqrt(3.0 * prm.kw / ell**3)  # c / m, eq. (12.3)
     out = np.empty_like(Y)
     out[:, 0] = u
     out[:, 1] = v

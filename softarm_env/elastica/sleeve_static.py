@@ -34,7 +34,8 @@ def configurational_force(moment, bending_stiffness):
     """
     b = real("bending_stiffness", bending_stiffness, 0.0, math.inf, low_open=True)
     m = reals("moment", moment)
-    out = m * m / (2.0 * b)
+    with np.errstate(over="ignore"):  # reported below, naming the arguments
+        out = m * m / (2.0 * b)
     if not np.all(np.isfinite(out)):
         raise ValueError(
             f"moment^2 / (2 bending_stiffness) overflows a float for moment up to {np.max(np.abs(m))!r} N m "
