@@ -34,6 +34,7 @@ __all__ = [
     "ElasticaCatapultPolicy",
     "ElasticaReachPolicy",
     "rigid_arm_throw",
+    "OpenLoopThrowPolicy",
     "open_loop_throw",
     "best_open_loop_throw",
     "sleeve_equilibrium_angle",
@@ -116,17 +117,36 @@ OPEN_LOOP_SPEEDS = (0.25, 0.5, 0.75, 1.0)
 OPEN_LOOP_STEP_SPACING = 5
 
 
+class OpenLoopThrowPolicy:
+    """Action (speed, -1) before control step ``release_step`` of the episode, (speed, +1) from it on.
+
+    ``__call__(obs) -> action`` for SoftArmCatapult-v0 (the observation is not read); stateful:
+    call ``reset()`` at each episode start. See :func:`best_open_loop_throw`.
+    """
+
+    def __init__(self, speed, release_step):
+        self.speed = float(speed)
+        self.release_step = int(release_step)
+        self.reset()
+
+    def reset(self):
+        self._t = 0
+
+    def __call__(self, obs):
+        release = self._t >= self.release_step
+        self._t += 1
+        return np.array([self.speed, 1.0 if release else -1.0], dtype=np.float32)
+
+
 def open_loop_throw(env, speed, release_step, seed):
-    """Landing distance / l of one open-loop throw: action (speed, -1) before ``release_step``,
-    (speed, +1) from it on, in the episode of ``seed`` (0 if the mass has not landed by its end)."""
-    wind_up = np.array([speed, -1.0], np.float32)
-    release = np.array([speed, 1.0], np.float32)
-    env.reset(seed=int(seed))
-    t, info, done = 0, {}, False
+    """Landing distance / l of one :class:`OpenLoopThrowPolicy` throw in the episode of ``seed``
+    (0 if the mass has not landed by the episode's end)."""
+    policy = OpenLoopThrowPolicy(speed, release_step)
+    obs, info = env.reset(seed=int(seed))
+    done = False
     while not done:
-        _, _, term, trunc, info = env.step(release if t >= release_step else wind_up)
+        obs, _, term, trunc, info = env.step(policy(obs))
         done = term or trunc
-        t += 1
     return float(info.get("landing_distance", 0.0))
 
 

@@ -213,3 +213,31 @@ def test_results_table_shows_the_iqm_across_seeds(tmp_path):
     assert "| 4.50 (IQM 4.50, 95 % CI [4.00, 5.00], 3 seeds) | 100 |" in agent
     rigid = next(line for line in lines if "| rigid_arm |" in line)
     assert "IQM" not in rigid and "| 1.26 | analytic |" in rigid
+
+
+def test_open_loop_baseline_on_the_evaluation_episodes():
+    """The open-loop baseline of evaluate.py: searched on its own seeds, thrown on the evaluation episodes."""
+    import dataclasses
+
+    import gymnasium as gym
+
+    from softarm_env.baselines import open_loop_throw
+    from softarm_env.demo import MODELS_DIR, load_agent
+    from training.evaluate import open_loop_metrics
+
+    model = MODELS_DIR / "SoftArmCatapult-v0"
+    if not (model / "model.zip").is_file():
+        pytest.skip("no shipped Catapult agent")
+    agent = load_agent(model)
+    agent = dataclasses.replace(agent, env_kwargs={**agent.env_kwargs, "load_ratio_range": [4, 4]})
+    grid = dict(speeds=(1.0,), release_steps=(130, 140), refine=0)
+    m = open_loop_metrics(agent, episodes=2, seed=1_000_000, search_seeds=[0], **grid)
+    assert m["episodes"] == 2 and m["speed"] == 1.0 and m["release_step"] in (130, 140) and m["search_seeds"] == [0]
+    env = gym.make("SoftArmCatapult-v0", **agent.env_kwargs)
+    direct = [open_loop_throw(env, 1.0, m["release_step"], 1_000_000 + k) for k in range(2)]
+    search = open_loop_throw(env, 1.0, m["release_step"], 0)
+    env.close()
+    assert m["mean_landing_distance"] == pytest.approx(np.mean(direct), abs=1e-12)
+    assert m["search_mean_landing_distance"] == pytest.approx(search, abs=1e-12)
+    mixed = dataclasses.replace(agent, env_kwargs={**agent.env_kwargs, "load_ratio_range": [3, 4]})
+    assert open_loop_metrics(mixed, episodes=1, seed=0, **grid) is None

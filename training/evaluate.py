@@ -12,7 +12,10 @@ evaluated, ``env_kwargs_override`` the overrides). The JSON has the keys ``env_i
 the optimal-length mode), ``mean_landing_distance`` (Catapult) and ``baselines`` {name: same
 metrics}; distances are in the env's units (landing distance / l; final error in m). The video
 (one episode of the agent, seed ``--seed``, rendered offscreen) goes to ``--video`` (default: the
-JSON path with ``.mp4``; ``--no-video`` skips it).
+JSON path with ``.mp4``; ``--no-video`` skips it). ``--open-loop`` (Catapult at one load ratio)
+adds the baseline ``open_loop``: the best constant-speed throw with a fixed release step
+(``softarm_env.baselines.best_open_loop_throw``), searched on the training seeds 0-4, thrown on the
+same evaluation episodes.
 """
 
 from __future__ import annotations
@@ -45,6 +48,11 @@ def build_parser():
     p.add_argument("--no-baselines", action="store_true")
     p.add_argument("--best", action="store_true", help="use best_model.zip (EvalCallback) instead of model.zip")
     p.add_argument(
+        "--open-loop",
+        action="store_true",
+        help="Catapult: also the best open-loop throw (searched on seeds 0-4, minutes), on the same episodes",
+    )
+    p.add_argument(
         "--env-kwargs",
         nargs="*",
         default=[],
@@ -52,6 +60,37 @@ def build_parser():
         help="override the agent's env kwargs for the agent and every baseline, e.g. load_ratio_range=[4,4]",
     )
     return p
+
+
+def open_loop_metrics(agent, episodes, seed, search_seeds=range(5), **search):
+    """Metrics of the best open-loop throw at the agent's load ratio on the episodes ``seed + k``,
+    with its ``speed`` and ``release_step`` and the ``search_mean_landing_distance`` over
+    ``search_seeds``; ``search`` goes to ``best_open_loop_throw`` (its grid). None unless the
+    agent's env is a Catapult with one load ratio."""
+    import inspect
+
+    from softarm_env.baselines import OpenLoopThrowPolicy, best_open_loop_throw, evaluate
+
+    env = agent.make_env()
+    try:
+        params = inspect.signature(type(env.unwrapped)).parameters
+        if "load_ratio_range" not in params:
+            return None
+        kwargs = dict(agent.env_kwargs)
+        lo, hi = kwargs.pop("load_ratio_range", params["load_ratio_range"].default)
+        if lo != hi:
+            return None
+        best = best_open_loop_throw(agent.env_id, lo, seeds=search_seeds, **kwargs, **search)
+        out = evaluate(env, OpenLoopThrowPolicy(best["speed"], best["release_step"]), episodes=episodes, seed=seed)
+    finally:
+        env.close()
+    out.update(
+        speed=best["speed"],
+        release_step=best["release_step"],
+        search_seeds=best["seeds"],
+        search_mean_landing_distance=best["mean_landing_distance"],
+    )
+    return out
 
 
 def main(argv=None) -> int:
@@ -67,6 +106,12 @@ def main(argv=None) -> int:
     metrics["model"] = "best_model.zip" if args.best else "model.zip"
     if override:
         metrics["env_kwargs_override"] = override
+    if args.open_loop:
+        open_loop = open_loop_metrics(agent, args.episodes, args.seed)
+        if open_loop is None:
+            print("--open-loop: only for the Catapult at one load ratio; skipped", file=sys.stderr)
+        else:
+            metrics.setdefault("baselines", {})["open_loop"] = open_loop
     # The first few episodes alone, so that a test can re-run them quickly and compare
     # (tests/test_training_shipped.py).
     n_check = min(CHECK_EPISODES, args.episodes)
