@@ -5,7 +5,8 @@ Writes into ``out_dir``:
 * ``fig4_4_trajectories.png`` — tip trajectories of a slow full clamp turn, simulation over analysis;
 * ``fig4_7_clamp_moment.png`` — M(0)/(P l) against alpha, the same runs;
 * ``fig13_3_release_map.png`` — injection/ejection map: p_tr(alpha) with simulated releases at
-  0.5 and 1.5 p_tr (needs softarm_env.elastica.sleeve);
+  0.5 and 1.5 p_tr and (full run) the simulated transition loads of the sleeves
+  (``experiments.simulated_transition_load``);
 * ``errors.csv`` and ``errors.md`` — every compared quantity, its error and tolerance.
 
 ``run_verify(out_dir, fast)`` returns a dict with the rows of the error table and the figure paths.
@@ -27,10 +28,21 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from ..elastica import clamp  # noqa: E402
-from ..experiments import hold_in_sleeve, release_in_sleeve, rotate_clamp, static_equilibrium  # noqa: E402
+from ..experiments import (  # noqa: E402
+    hold_in_sleeve,
+    release_in_sleeve,
+    rotate_clamp,
+    simulated_transition_load,
+    static_equilibrium,
+)
 from ..models import ArmParams  # noqa: E402
 
 __all__ = ["run_verify"]
+
+#: Sleeves whose simulated transition loads mark Fig. 13.3, with their marker, and the settings of
+#: their search (the scan brackets the thesis range of p_tr at 15-60 deg).
+SIMULATED_SLEEVES = (("ideal", "D"),)
+SLEEVE_SETTINGS = {"ideal": dict(p_range=(0.5, 20.0), n_scan=12, rel_tol=0.02)}
 
 # Published transition loads (thesis ch. 13, DESIGN.md), used when the analytical module is absent.
 P_TR_PUBLISHED = {15: 9.87, 30: 3.74, 45: 1.84, 60: 0.946}
@@ -67,6 +79,7 @@ def run_verify(out_dir, fast: bool = False) -> dict:
     release_alphas = [45] if fast else [15, 30, 45, 60]
     sleeve = _sleeve_module()
     n_tasks = len(snap_ratios) + len(turn_ratios) + len(static_cases) + len(hold_cases) + 2 * len(release_alphas)
+    n_tasks += 0 if fast else len(SIMULATED_SLEEVES) * len(release_alphas)
     bar = tqdm(total=n_tasks, desc="softarm verify", unit="run")
 
     # Statics at the default resolution.
@@ -170,6 +183,16 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         p_tr_curve = {a: P_TR_PUBLISHED[a] for a in sorted(P_TR_PUBLISHED)}
         label = r"$p_{tr}$ (thesis values)"
     ax.plot(list(p_tr_curve), list(p_tr_curve.values()), "k-", label=label)
+    if not fast:
+        for sleeve_kind, marker in SIMULATED_SLEEVES:
+            sim_tr = {}
+            for a_deg in release_alphas:
+                sim_tr[a_deg] = simulated_transition_load(math.radians(a_deg), sleeve=sleeve_kind, **SLEEVE_SETTINGS[sleeve_kind])
+                row(f"simulated p_tr ({sleeve_kind} sleeve)", f"alpha={a_deg} deg", f"{sim_tr[a_deg]:.4g}",
+                    f"{p_tr_curve[a_deg]:.4g}", abs(sim_tr[a_deg] / p_tr_curve[a_deg] - 1.0), 0.05)
+                bar.update()
+            ax.plot(list(sim_tr), list(sim_tr.values()), marker, color="k", mfc="none", ms=9,
+                    label=f"MuJoCo: simulated $p_{{tr}}$, {sleeve_kind} sleeve")
     ax.plot([], [], "o", color="C0", label="MuJoCo: injection")
     ax.plot([], [], "x", color="C3", label="MuJoCo: ejection")
     ax.set_yscale("log")
