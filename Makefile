@@ -16,7 +16,7 @@ demo: venv
 
 test: venv
 	$(PY) -m pytest -n 2
-	bash scripts/test_cable.sh
+	bash scripts/test_mujoco3.sh
 
 clean:
 	rm -rf $(VENV) build *.egg-info

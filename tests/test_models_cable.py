@@ -1,4 +1,4 @@
-"""The MuJoCo 3.x composite-cable backend (skips under MuJoCo 4; run by scripts/test_cable.sh)."""
+"""The MuJoCo 3.x composite-cable backend (skips under MuJoCo 4; run by scripts/test_mujoco3.sh)."""
 
 import math
 
