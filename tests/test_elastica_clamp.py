@@ -61,6 +61,52 @@ def test_snap_angle_tends_to_pi_at_critical_load_and_increases():
     assert np.all(np.diff(values) > 0)
 
 
+@pytest.mark.parametrize("load_ratio", [120.0, 150.0, 200.0])
+def test_snap_angle_asymptote_meets_the_closed_form(load_ratio):
+    """alpha_s -> 2 pi - 16 3^(-3/4) e^(-omega_l/2): its relative error in 2 pi - alpha_s is
+    ~omega_l e^(-omega_l); where both hold, the closed form at the fold agrees to that and to its own
+    ~2e-12 rad of rounding."""
+    w = ec.omega_of(load_ratio)
+    closed = float(_elliptic.clamp_angle(w, ec.fold_tip_angle(load_ratio)))
+    gap = 16.0 * 3.0**-0.75 * math.exp(-0.5 * w)
+    assert 2 * PI - gap == pytest.approx(closed, abs=2.0 * w * math.exp(-w) * gap + 2e-12)
+    if load_ratio == 200.0:  # the closed form's end: just above it the asymptote takes over
+        assert snap_angle(load_ratio) == closed
+        assert snap_angle(math.nextafter(load_ratio, math.inf)) == pytest.approx(closed, abs=2e-12)
+
+
+@pytest.mark.parametrize("load_ratio", [300.0, 1000.0, 1e4])
+def test_snap_angle_at_large_loads_against_high_precision(load_ratio):
+    """Multi-precision evaluation of eq. 3.9 inverted, maximised over the tip angle (the fold),
+    against the asymptote, which is exact there to the rounding of 2 pi. 1 - m ~ e^(-omega_l) at
+    the fold, so the working precision grows with omega_l."""
+    mp = pytest.importorskip("mpmath")
+    with mp.workdps(40 + int(0.5 * PI * math.sqrt(load_ratio))):
+        reference = _fold_angle_multiprecision(mp, load_ratio)
+    assert snap_angle(load_ratio) == pytest.approx(reference, abs=1e-15)
+
+
+def _fold_angle_multiprecision(mp, load_ratio):
+    w = mp.pi / 2 * mp.sqrt(load_ratio)
+
+    def alpha(log_psi):  # psi_l = e^log_psi: the fold's tip angle ~ 6 e^(-omega_l/2) underflows a float
+        psi = mp.exp(log_psi)
+        k = -mp.cos(psi / 2)
+        m = k * k
+        return mp.pi + 2 * mp.asin(k * mp.ellipfun("sn", mp.ellipk(m) - w, m=m))
+
+    start = mp.log(8) - mp.log(3) / 4 - w / 2
+    return float(alpha(mp.findroot(lambda q: mp.diff(alpha, q), start)))
+
+
+def test_snap_angle_tends_to_two_pi():
+    """The limit of infinite load: the rod hangs from the clamp and snaps only at alpha = 2 pi."""
+    values = [snap_angle(r) for r in (250.0, 1e3, 1e5, 1e9, 1e300)]
+    assert all(PI < a <= 2 * PI for a in values) and values == sorted(values)
+    assert values[2:] == [2 * PI] * 3
+    assert 2 * PI - values[0] == pytest.approx(16.0 * 3.0**-0.75 * math.exp(-0.25 * PI * math.sqrt(250.0)))
+
+
 def test_fold_is_where_the_clamp_angle_stops_increasing():
     r = 5.0
     eq = snap_configuration(r)
@@ -354,7 +400,7 @@ def test_optimal_arm_kink_and_limits():
 # ----------------------------------------------------------------------------- bad input
 
 
-@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), "x"])
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), "x", "3.0", True, None, 3j, 1e-9, 201.0])
 def test_bad_load_ratio(bad):
     with pytest.raises(ValueError, match="load_ratio"):
         stable_equilibrium(bad, 1.0)
