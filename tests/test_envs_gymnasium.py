@@ -24,21 +24,26 @@ from softarm_env.envs.base import RENDER_MODES
 register_envs()
 import gymnasium as gym  # noqa: E402
 
+V0_IDS = tuple(i for i in ENV_IDS if i.endswith("-v0"))
+V1_IDS = tuple(i for i in ENV_IDS if i.endswith("-v1"))
 MODULES = {
-    "SoftArmReach-v0": "softarm_env.envs.reach",
-    "SoftArmCatapult-v0": "softarm_env.envs.catapult",
-    "SoftArmSleeve-v0": "softarm_env.envs.sleeve",
+    "SoftArmReach": "softarm_env.envs.reach",
+    "SoftArmCatapult": "softarm_env.envs.catapult",
+    "SoftArmSleeve": "softarm_env.envs.sleeve",
 }
 # A start fixed by reset options (with reset_noise_scale=0 where the env has it).
 FIXED_START = {
-    "SoftArmReach-v0": ({"reset_noise_scale": 0.0}, {"length": 0.3, "target_configuration": (1.2, 0.25)}),
-    "SoftArmCatapult-v0": (
+    "SoftArmReach": ({"reset_noise_scale": 0.0}, {"length": 0.3, "target_configuration": (1.2, 0.25)}),
+    "SoftArmCatapult": (
         {"reset_noise_scale": 0.0, "load_ratio_range": (2.0, 4.0), "start_wind_up": 0.9},
         {"load_ratio": 3.5, "wind_up_angle": 1.0},
     ),
-    "SoftArmSleeve-v0": ({}, {"release_angle": 0.7, "release_load": 2.0}),
+    "SoftArmSleeve": ({}, {"release_angle": 0.7, "release_load": 2.0}),
 }
-ZERO = {k: np.zeros(1 if k == "SoftArmSleeve-v0" else 2, np.float32) for k in ENV_IDS}
+
+
+def _family(env_id):
+    return env_id.rsplit("-", 1)[0]
 
 
 def _klass(env_id):
@@ -180,7 +185,7 @@ def test_headless_human_mode_raises_instead_of_aborting(extra_env):
 
 # --- deterministic resets -----------------------------------------------------------------------
 def test_reset_options_give_the_same_start_for_every_seed(env_id):
-    kw, options = FIXED_START[env_id]
+    kw, options = FIXED_START[_family(env_id)]
     env = gym.make(env_id, **kw)
     u = env.unwrapped
     starts = []
@@ -330,6 +335,7 @@ def _check_synchronous(env_id, synchronous, n_steps=25, **kw):
 
 
 @pytest.mark.parametrize("rod", [{}, {"backend": "auto", "n_elements": None}], ids=["v0-rod", "chain"])
+@pytest.mark.parametrize("env_id", V0_IDS)
 def test_synchronous_observation_reads_the_final_state(env_id, rod):
     assert _check_synchronous(env_id, True, **rod) == 0
     # The default (-v0) reads the tip one physics step early: the same check finds it.
@@ -349,6 +355,7 @@ def test_synchronous_observation_after_wind_up_and_fast_flight():
     env.close()
 
 
+@pytest.mark.parametrize("env_id", V0_IDS + V1_IDS)
 def test_synchronous_observation_keeps_the_dynamics(env_id):
     """Only what is read changes: the physics state after every step is the same either way."""
     states = []
@@ -369,26 +376,29 @@ def test_synchronous_observation_keeps_the_dynamics(env_id):
 
 # --- the -v1 keyword sets -------------------------------------------------------------------------
 EXPERIMENTAL = {
-    "SoftArmReach-v0": {"action_mode", "reaching_arm_observation"},
-    "SoftArmCatapult-v0": {"landing_shaping_weight", "snap_shaping_weight", "energy_shaping_weight", "start_wind_up", "fast_flight"},
-    "SoftArmSleeve-v0": set(),
+    "SoftArmReach": {"action_mode", "reaching_arm_observation"},
+    "SoftArmCatapult": {"landing_shaping_weight", "snap_shaping_weight", "energy_shaping_weight", "start_wind_up", "fast_flight"},
+    "SoftArmSleeve": set(),
 }
 SOLVED_TASK = {
-    "SoftArmReach-v0": dict(
+    "SoftArmReach": dict(
         target_mode="mixed", precision_observation=True, optimal_length_tolerance=0.05, optimal_length_observation=True, length_weight=1.0
     ),
-    "SoftArmCatapult-v0": {},
-    "SoftArmSleeve-v0": {},
+    "SoftArmCatapult": {},
+    "SoftArmSleeve": {},
 }
+PHYSICS_KEYS = {"backend", "n_elements", "sleeve"}
 
 
+@pytest.mark.parametrize("env_id", V0_IDS)
 def test_v1_kwargs_are_the_solved_task_with_synchronous_observations(env_id):
-    module = importlib.import_module(MODULES[env_id])
+    family = _family(env_id)
+    module = importlib.import_module(MODULES[family])
     v1 = module.V1_KWARGS
     params = inspect.signature(_klass(env_id).__init__).parameters
     assert set(v1) <= set(params)
-    assert v1 == {**SOLVED_TASK[env_id], "synchronous_observation": True}
-    assert not set(v1) & EXPERIMENTAL[env_id]
+    assert v1 == {**SOLVED_TASK[family], "synchronous_observation": True}
+    assert not set(v1) & EXPERIMENTAL[family]
     for key, value in v1.items():
         assert value != params[key].default, key  # only what differs from -v0
     history = _klass(env_id).__doc__.split("## Version History", 1)[1]
@@ -397,11 +407,27 @@ def test_v1_kwargs_are_the_solved_task_with_synchronous_observations(env_id):
         env = gym.make(env_id, **v1, **rod)
         obs, _ = env.reset(seed=0)
         for _ in range(5):
-            obs, *_ = env.step(ZERO[env_id])
+            obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
         assert np.all(np.isfinite(obs))
         env.close()
+    # The registered -v1 id is this task on the v1 physics.
+    registered = gym.spec(f"{family}-v1").kwargs
+    assert {k: registered[k] for k in v1} == v1
+    assert set(registered) - set(v1) <= PHYSICS_KEYS
 
 
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_v1_ids_run_the_body_chain_with_synchronous_observations(env_id):
+    env = gym.make(env_id)
+    u = env.unwrapped
+    assert u.arm.backend == "chain" and u._sync
+    if "sleeve" in gym.spec(env_id).kwargs:
+        assert getattr(u.arm, "_sleeve", None) is not None  # the ideal sleeve
+    assert _check_synchronous(env_id, True) == 0
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", V0_IDS)
 def test_backend_and_elements_defaults_are_the_v0_rod(env_id):
     from softarm_env.models.backends import resolve_backend
 

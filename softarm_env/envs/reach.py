@@ -101,8 +101,9 @@ class SoftArmReachEnv(SoftArmEnv):
     | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
-    `Box(-inf, inf, (20,), float32)` (2 more with `reaching_arm_observation=True`, 4 more with
-    `precision_observation=True`, 3 more with `optimal_length_observation=True`);
+    `Box(-inf, inf, (20,), float32)` with the -v0 defaults (2 more with
+    `reaching_arm_observation=True`, 4 more with `precision_observation=True`, 3 more with
+    `optimal_length_observation=True`), so `Box(-inf, inf, (27,), float32)` with the -v1 ones;
     `env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
