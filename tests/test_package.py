@@ -1,4 +1,4 @@
-"""Packaging: cheap imports, the analytical module free of simulator imports, assets in the wheel."""
+"""Packaging: cheap imports, the analytical module free of simulator imports, assets and agents in the wheel."""
 
 import subprocess
 import sys
@@ -73,3 +73,9 @@ def test_wheel_ships_package_and_assets(tmp_path):
     sources = [p.relative_to(ROOT).as_posix() for p in (ROOT / "softarm_env").rglob("*.py")]
     missing = [s for s in sources if s not in names]
     assert not missing, f"modules missing from the wheel: {missing}"
+    # the shipped agents, where the demo of a non-editable install finds them (demo.PACKAGED_AGENTS_DIR)
+    models = ROOT / "training" / "models"
+    agents = [p.relative_to(models).as_posix() for n in ("model.zip", "vecnormalize.pkl", "config.yml") for p in models.glob(f"*/{n}")]
+    assert agents, "training/models holds no agents"
+    missing = [a for a in agents if f"softarm_env/agents/{a}" not in names]
+    assert not missing, f"agents missing from the wheel: {missing}"

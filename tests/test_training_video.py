@@ -1,16 +1,20 @@
-"""The mp4 writer (softarm_env.video): readable files with the expected frame count, offscreen rollouts."""
+"""softarm_env.video: readable mp4 files with the expected frame count, and frames that show what they claim."""
 
 from __future__ import annotations
+
+import importlib.util
 
 import numpy as np
 import pytest
 
-pytest.importorskip("imageio_ffmpeg")
-
 import softarm_env  # noqa: F401  (headless GL backend)
 from softarm_env.video import count_frames, record_episode, write_mp4
 
+# the mp4 writer's ffmpeg binary comes with the train extra; the rendering itself needs only MuJoCo
+needs_ffmpeg = pytest.mark.skipif(importlib.util.find_spec("imageio_ffmpeg") is None, reason="imageio-ffmpeg not installed")
 
+
+@needs_ffmpeg
 def test_write_mp4_round_trip_frame_count_and_content(tmp_path):
     frames = []
     for k in range(17):
@@ -30,6 +34,7 @@ def test_write_mp4_round_trip_frame_count_and_content(tmp_path):
     assert abs(int(np.argmax(last[32, :, 0] < 100)) - 68) <= 2
 
 
+@needs_ffmpeg
 def test_write_mp4_rejects_bad_input(tmp_path):
     with pytest.raises(ValueError, match="fps"):
         write_mp4([np.zeros((16, 16, 3), np.uint8)], tmp_path / "a.mp4", fps=0)
@@ -59,6 +64,7 @@ def _env(env_id):
     return gym.make(env_id)
 
 
+@needs_ffmpeg
 def test_record_episode_writes_one_frame_per_step_plus_reset(tmp_path):
     env = _env("SoftArmCatapult-v0")
     n, info, _ = record_episode(env, _hold(2), tmp_path / "cat.mp4", seed=0, max_steps=6, width=96, height=80)
@@ -71,7 +77,7 @@ def test_record_episode_writes_one_frame_per_step_plus_reset(tmp_path):
 # Colour classes of the rendered pixels (lit colours differ from COLORS, the hues do not).
 def _rod(img):
     r, g, b = (img[..., k].astype(int) for k in range(3))
-    return (b > 200) & (r < 120) & (b - g > 50)
+    return (b - r > 70) & (b - g > 30)  # blue, lit or in the shade of its own curvature
 
 
 def _trace(img):
@@ -87,32 +93,34 @@ def test_frames_show_the_rod_at_its_width_the_trace_ground_and_overlay():
     obs, info = env.reset(seed=0)
     ell = u.arm_length
     box = (-1.5 * ell, 1.5 * ell, u.ground_y - 0.2 * ell, 1.2 * ell)
-    with ArmVideo(env, box, width=256, height=192, trace_s=1.0) as video:
+    tips = []
+    H, W = 288, 384  # the strip's 25 mm are 7 px, the thinnest rod drawn 3 px
+    with ArmVideo(env, box, width=W, height=H, trace_s=1.0) as video:
         first = video.frame(info)
         hold = _hold(2)
         for _ in range(50):
             obs, _, _, _, info = env.step(hold(obs))
+            tips.append(u.arm.tip_position())
             last = video.frame(info)
-        to_px = video.to_pixel
-        scale = video.px_per_m
-        tips = [np.array(p[1:]) for p in video._trace]
     env.close()
-    assert first.shape == last.shape == (192, 256, 3) and last.dtype == np.uint8
+    assert first.shape == last.shape == (H, W, 3) and last.dtype == np.uint8
+
+    def px(p):  # (row, column) of a point of the plane
+        c, r = video.to_pixel(p)
+        return int(round(r)), int(round(c))
 
     # the rod: its pixels at its vertices, and as wide across as the strip (25 mm) at mid-length
     rod = _rod(last)
     pts = u.arm.rod_shape()
-    tip = u.arm.tip_position()
-    for p in pts[np.hypot(*(pts - tip).T) > 0.03]:  # the tip mass covers the last vertices
-        c, r = (int(round(v)) for v in to_px(p))
+    for p in pts[np.hypot(*(pts - tips[-1]).T) > 0.03]:  # the tip mass covers the last vertices
+        r, c = px(p)
         assert rod[r - 1 : r + 2, c - 1 : c + 2].any(), p
-    mid = pts[len(pts) // 2]
-    t = pts[len(pts) // 2 + 1] - pts[len(pts) // 2 - 1]
+    k = len(pts) // 2
+    t = pts[k + 1] - pts[k - 1]
     normal = np.array([-t[1], t[0]]) / np.hypot(*t)
-    across = [rod[int(round(to_px(mid + s * normal / scale)[1])), int(round(to_px(mid + s * normal / scale)[0]))]
-              for s in np.arange(-20.0, 20.5, 0.5)]
-    width_px = 0.5 * sum(across)
-    assert abs(width_px - u.arm.params.width * scale) < 3.0, (width_px, u.arm.params.width * scale)
+    width_px = 0.5 * sum(rod[px(pts[k] + s * normal / video.px_per_m)] for s in np.arange(-20.0, 20.5, 0.5))
+    want_px = u.arm.params.width * video.px_per_m
+    assert abs(width_px - want_px) < 1.5, (width_px, want_px)  # measured 0.6 px narrow (edge antialiasing)
 
     # the tip trace: absent in the first frame, then along the tip's path away from the rod
     assert not _trace(first).any()
@@ -123,21 +131,21 @@ def test_frames_show_the_rod_at_its_width_the_trace_ground_and_overlay():
     assert far, "no earlier tip position away from the rod"
     hits = 0
     for p in far:
-        c, r = (int(round(v)) for v in to_px(p))
+        r, c = px(p)
         hits += bool(trace[max(r - 2, 0) : r + 3, max(c - 2, 0) : c + 3].any())
     assert hits >= 0.8 * len(far), (hits, len(far))
 
     # the ground line: a dark row across the frame at y = ground_y
-    r = int(round(to_px((0.0, u.ground_y))[1]))
+    r = px((0.0, u.ground_y))[0]
     band = last[r - 2 : r + 3].astype(int)
     dark = (band.max(axis=2) < 190).any(axis=0)
     assert dark.mean() > 0.9
     assert (last[r - 12, 5:40] >= 240).all()  # plain background just above it
 
     # the overlay: dark text in the top left corner only
-    corner = last[: 192 // 4, : 256 // 3].max(axis=2) < 90
+    corner = last[: H // 4, : W // 3].max(axis=2) < 90
     assert corner.sum() > 30
-    assert not (last[192 // 3 : 2 * 192 // 3, 5:40].max(axis=2) < 90).any()
+    assert not (last[H // 3 : 2 * H // 3, 5:40].max(axis=2) < 90).any()
 
 
 def test_reach_frames_show_the_target_and_the_sleeve():
@@ -153,14 +161,14 @@ def test_reach_frames_show_the_target_and_the_sleeve():
         spot = img[r - 1 : r + 2, c - 1 : c + 2]
         assert ((spot[..., 1] > spot[..., 0] + 60) & (spot[..., 1] > spot[..., 2] + 60)).all(), spot  # green
         # the sleeve: grey, behind the clamp, opposite to the rod's way out
-        sleeve = u.data.xmat[mujoco_body(u, "sleeve")].reshape(3, 3)[:2, 0]
+        sleeve = u.data.xmat[_body_id(u, "sleeve")].reshape(3, 3)[:2, 0]
         c, r = (int(round(v)) for v in video.to_pixel(-0.6 * L * sleeve))
         px = img[r, c]
         assert px.max() - px.min() < 40 and px.max() < 235, px  # translucent grey over the white background
     env.close()
 
 
-def mujoco_body(u, name):
+def _body_id(u, name):
     import mujoco
 
     return mujoco.mj_name2id(u.model, mujoco.mjtObj.mjOBJ_BODY, name)
