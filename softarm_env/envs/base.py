@@ -160,7 +160,7 @@ SHARED_PARAMS = {
         Param(
             "default_camera_config", "dict", None, "-",
             "attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in "
-            "Gymnasium's MujocoEnv",
+            "Gymnasium's MujocoEnv; they place the free camera (camera_name=None or camera_id=-1)",
             check=lambda name, value: _check_camera_config(value),
         ),
         Param("max_geom", "int", 1000, "-", "most geoms rendered", kind="int", low=1, high=1_000_000),
