@@ -51,7 +51,8 @@ def _geom_type(name):
 class ArmVideo:
     """Offscreen renderer of one soft-arm env (Catapult, Reach or Sleeve) onto the box ``box``.
 
-    :param env: the env (``gym.make`` result or the bare env); its model and data are only read.
+    :param env: the env (``gym.make`` result or the bare env). Its state is only read; of its model,
+        the visual settings are adjusted (offscreen buffer size, capsule tessellation).
     :param box: (x0, x1, y0, y1) [m] of the motion plane to show; it is widened in one direction
         to the aspect ratio of the frame, around its centre.
     :param width, height: frame size [px]; multiples of 16 (the H.264 macroblock) avoid padding.
@@ -82,7 +83,12 @@ class ArmVideo:
         m.vis.quality.numslices = min(m.vis.quality.numslices, 12)  # capsules a few px wide: 12 sides look round
         m.vis.global_.offwidth = max(m.vis.global_.offwidth, self.width)
         m.vis.global_.offheight = max(m.vis.global_.offheight, self.height)
-        self._renderer = mujoco.Renderer(m, self.height, self.width, max_geom=2000)
+        try:
+            self._renderer = mujoco.Renderer(m, self.height, self.width, max_geom=2000)
+        except Exception as err:  # no OpenGL context: say what to install
+            from .rendering import OSMESA_HINT
+
+            raise RuntimeError(f"offscreen rendering failed ({err}): {OSMESA_HINT}") from err
         flags = self._renderer.scene.flags
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0  # 6x faster under OSMesa, and nothing casts onto the plane
         flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
@@ -245,7 +251,8 @@ def status_lines(env, info, t):
         lines.append(f"error {1e3 * float(info['distance']):.1f} mm" + ("  reached" if info.get("is_success") else ""))
         lines.append(f"arm length {1e3 * float(info['outer_length']):.0f} mm")
     elif "release_load" in info:  # Sleeve
-        lines.append(f"p = {float(info['release_load']):.2f}  (p_tr = {float(info['p_tr']):.2f})")
+        p, p_tr = float(info["release_load"]), float(info["p_tr"])
+        lines.append(f"p = {p:.2f}, p / p_tr = {p / p_tr if p_tr > 0 else math.inf:.2f}")
         lines.append(f"l / l0 = {float(info['length_ratio']):.3f}  {info.get('outcome', '')}")
     return lines
 

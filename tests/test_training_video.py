@@ -172,3 +172,18 @@ def _body_id(u, name):
     import mujoco
 
     return mujoco.mj_name2id(u.model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+
+def test_overlay_says_time_load_ratio_and_the_tasks_number():
+    from softarm_env.video import status_lines
+
+    env = _env("SoftArmCatapult-v0")
+    landed = {"load_ratio": 3.0, "released": True, "landed": True, "landing_distance": 4.2, "landing_prediction": 4.3}
+    assert status_lines(env, landed, 1.5) == ["t =  1.50 s", "P/Pcr = 3.00", "landed at 4.20 l"]
+    flying = dict(landed, landed=False)
+    assert status_lines(env, flying, 1.5)[-1] == "in flight, lands at 4.30 l"
+    env.close()
+    env = _env("SoftArmReach-v0")
+    info = {"load_ratio": 2.0, "target": (0.1, 0.1), "distance": 0.0123, "is_success": False, "outer_length": 0.3}
+    assert status_lines(env, info, 0.0)[2:] == ["error 12.3 mm", "arm length 300 mm"]
+    env.close()
