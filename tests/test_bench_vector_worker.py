@@ -1,4 +1,4 @@
-"""The bench's polling AsyncVectorEnv worker is Gymnasium's worker: same results as the default (issue 7)."""
+"""The bench's polling AsyncVectorEnv worker is Gymnasium's worker: same results as the default."""
 
 import gymnasium as gym
 import numpy as np
