@@ -66,15 +66,19 @@ def _sweep(p, alpha_deg, *, n_elements, timestep, settle_s=2.5, sweep_s=2.0, sam
     return res
 
 
-def _predicted_feed(res, p, alpha_deg, n_pred=16):
-    """Mean over the sweep of predicted_feed_force at the sample's load p (l/l0)^2 and direction a + d."""
+def _predicted_feed(res, p, alpha_deg):
+    """(predicted, measured) feed force / P over the sweep.
+
+    Measured: the mean over every sample. Predicted: predicted_feed_force at the sweep's mean load
+    p (l/l0)^2 and mean exit direction a + d; the prediction is smooth in both, and the sweep is
+    symmetric, so the mean of the prediction differs from this by O((h/l)^2) and the variance of d.
+    """
     from softarm_env.experiments.sleeve import predicted_feed_force
 
     ell0 = res["arm"].params.length
-    idx = np.linspace(0, len(res["l"]) - 1, n_pred).round().astype(int)
-    a = math.radians(alpha_deg)
-    pred = [predicted_feed_force(p * (res["l"][i] / ell0) ** 2, a + res["tilt"][i])[0] for i in idx]
-    return float(np.mean(pred)), float(np.mean(res["feed"][idx]))
+    p_mean = float(np.mean(p * (res["l"] / ell0) ** 2))
+    pred = predicted_feed_force(p_mean, math.radians(alpha_deg) + float(res["tilt"].mean()))[0]
+    return float(pred), float(res["feed"].mean())
 
 
 # --------------------------------------------------------------------------------------------------

@@ -29,7 +29,7 @@ API (all SI units, world frame):
                                            ("locked" | "feed" | "free"), clamp_control / feed_control
                                            ("position" | "velocity"), rod_weight, rod_mass, rod_length,
                                            timestep, clamp_gains, feed_gains, clamp_torque_limit,
-                                           feed_force_limit
+                                           feed_force_limit, sleeve ("ideal" | "rollers"), rollers
 ``reset(alpha=0.0, length=None)``          straight rod at rest, servo targets at the pose
 ``step(n=1)``                              n physics steps
 ``set_clamp_target(v)``                    angle [rad] or rate [rad/s]
@@ -47,7 +47,13 @@ API (all SI units, world frame):
 ``exit_moment()``                          bending moment at the sleeve exit [N m] (sleeve modes)
 ``configurational_force()``                M_e^2 / (2B) [N] at the exit in the last step (sleeve
                                            modes; applied to the slide only if
-                                           ``apply_configurational_force``, True in slide="free")
+                                           ``apply_configurational_force``, True in slide="free");
+                                           sleeve="rollers": the measured axial sum of the roller
+                                           contact forces on the rod, never applied
+``exit_tilt()``                            tilt d [rad] of the rod at the exit, in the sense of the
+                                           sleeve inclination (sleeve="rollers"; 0 otherwise)
+``carriage_moment()``                      bending moment at the rod's root (sleeve="rollers")
+``roller_penetration()``                   deepest rod-roller penetration [m] (sleeve="rollers")
 ``exit_profile(B, h, k_in)``               channel stiffness table of the sleeve exit (module level)
 ``out_of_plane()``                         max |z| of rod and tip [m]
 ``is_unstable()`` / ``check()``            divergence test / raise SimulationDiverged
@@ -72,6 +78,11 @@ applied, and ``feed_force()`` reports the servo force minus M_e^2/(2B) (exact in
 applied explicitly it once drove the feed servo into saturation and the model diverged at the
 Reach loads (see ``_update_channel``). Set ``apply_configurational_force`` to change this, and
 ``configurational_force_on = False`` to drop the force altogether.
+
+Roller sleeve (chain, sleeve="rollers", see ``rollers``): the rod is held by frictionless
+near-rigid contacts with 33 roller pairs and nothing is applied to it; ``step`` is then
+``mj_step`` with the tip damper update, and the exit readings (configurational force, exit
+moment, tilt) are measurements of the current state.
 """
 
 from __future__ import annotations
