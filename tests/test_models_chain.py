@@ -15,6 +15,7 @@ import pytest
 from softarm_env.elastica import clamp
 from softarm_env.experiments import rotate_clamp, static_equilibrium
 from softarm_env.models import DEFAULT_ELEMENTS, ArmModel, ArmParams, build_spec
+from softarm_env.models.backends import v0_backend
 from softarm_env.models.chain import hinge_compliance_length, hinge_stiffness
 
 TIP_TOL = 5e-3  # of l
@@ -68,8 +69,9 @@ def test_backend_and_sleeve_errors_are_clear():
     prm = ArmParams.from_load_ratio(1.0)
     with pytest.raises(ValueError, match="sleeve"):
         build_spec(prm, backend="chain", slide="feed", sleeve="glass")
-    with pytest.raises(ValueError, match="sleeve"):
-        build_spec(prm, backend="flex", slide="feed", sleeve="ideal")
+    # The -v0 rods: the flex slides in its own spring channel, the cable cannot slide at all.
+    with pytest.raises(ValueError, match="sleeve" if v0_backend() == "flex" else "slide"):
+        build_spec(prm, backend=v0_backend(), slide="feed", sleeve="ideal")
 
 
 @pytest.mark.parametrize("load_ratio, fraction", [(0.1, 0.3), (3.0, 0.9), (8.0, 0.25), (8.0, 0.9)])
