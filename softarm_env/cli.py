@@ -36,8 +36,9 @@ def _verify(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
     from softarm_env.bench import run_bench
+    from softarm_env.bench.suite import PARTS
 
-    run_bench(args.json, quick=args.quick)
+    run_bench(args.json, quick=args.quick, plot_path=args.plot, parts=tuple(args.only or PARTS))
     return 0
 
 
@@ -63,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="speed and accuracy benchmark (table + JSON)")
     bench.add_argument("--json", default=None, help="write the results as JSON to this path")
     bench.add_argument("--quick", action="store_true", help="tiny sizes: checks that the bench runs")
+    bench.add_argument("--plot", default=None, help="write the accuracy-speed plot (PNG) to this path")
+    bench.add_argument("--only", nargs="+", choices=("physics", "batch", "pyelastica", "envs"),
+                       help="run only these parts (default: all)")
     bench.set_defaults(func=_bench)
     return parser
 

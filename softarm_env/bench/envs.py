@@ -19,7 +19,7 @@ For each recommended id (the ``-v1`` ids of ``softarm_env.envs.ENV_IDS``):
   elastica CPU time over total step CPU time of the same (instrumented) steps.
 * vector scaling: ``gym.make_vec(id, num_envs=k, vectorization_mode=mode)`` for (sync, 1),
   (sync, 2), (async, 1), (async, 2), and the project's vector env
-  :class:`softarm_env.vector.BatchedSubprocVecEnv` (an SB3 ``VecEnv``) with 1 and 2 worker
+  :class:`softarm_env.sb3.BatchedSubprocVecEnv` (an SB3 ``VecEnv``) with 1 and 2 worker
   processes of ``ENVS_PER_WORKER`` = 8 envs each ("batched_1x8", "batched_2x8"; also
   "batched_2x4", and "batched_2x8_poll": workers polling 0.5 ms before blocking), throughput in
   env steps/s summed over the sub-envs.
@@ -29,10 +29,10 @@ For each recommended id (the ``-v1`` ids of ``softarm_env.envs.ENV_IDS``):
   env steps/s of one plain env stepped in the main process ("sync_1": ``gym.make_vec`` with one
   env), geometric mean over the ids; ``async_scaling_2_config`` names the configuration.
   ``batched_subprocess_scaling_2`` is the same with both blocks in worker processes and the main
-  process waiting ("batched_2x8": session 3's async_scaling_2).
+  process waiting ("batched_2x8").
   Without stable-baselines3 it falls back to Gymnasium's AsyncVectorEnv figure (said in a note).
   ``gym_async_scaling_2`` = Gymnasium's AsyncVectorEnv with 2 workers of one env each ("async_2")
-  over "sync_1" (the figure the sessions before reported as async_scaling_2), and
+  over "sync_1", and
   ``batched_scaling_1x8`` = "batched_1x8" over "sync_1" (what batching alone costs in one
   worker). ``machine_parallelism_2`` puts it in context: what 2 busy processes get over 1 at
   that moment on this machine (2 when idle; other users' processes lower it), and
@@ -375,13 +375,13 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
     A configuration is (mode, num_envs) for ``gym.make_vec``, ``mode`` "sync", "async", or
     "async_spin": async with :func:`softarm_env.bench.vector_worker.spinning_async_worker`
     (Gymnasium's worker polling its pipe for 0.5 ms before blocking); or ("batched", n_workers,
-    envs_per_worker[, poll_s]): the project's :class:`softarm_env.vector.BatchedSubprocVecEnv`
+    envs_per_worker[, poll_s]): the project's :class:`softarm_env.sb3.BatchedSubprocVecEnv`
     (needs stable-baselines3) with ``n_workers`` processes stepping ``envs_per_worker`` envs per
     message (workers polling their pipe ``poll_s`` seconds before blocking: key suffix "_poll");
     mode "batched_main" is the same with ``step_in_main=True`` (the main process steps the first
     block, ``n_workers - 1`` worker processes the others). Every configuration is timed over
-    ``n_steps / rounds`` vector steps per round, so each sub-env steps as often as in the others
-    (session 3 timed the batched ones over 8x fewer). Keys: "{mode}_{num_envs}" and
+    ``n_steps / rounds`` vector steps per round, so each sub-env steps as often as in the others.
+    Keys: "{mode}_{num_envs}" and
     "{mode}_{n_workers}x{envs_per_worker}".
 
     All the vector envs are built first (process start-up excluded), then timed in ``rounds``
@@ -403,7 +403,7 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
             key = _config_key(cfg)
             mode = cfg[0]
             if mode in BATCHED_MODES:
-                from ..vector import BatchedSubprocVecEnv
+                from ..sb3 import BatchedSubprocVecEnv
 
                 w, k = cfg[1], cfg[2]
                 poll = cfg[3] if len(cfg) > 3 else 0.0
@@ -501,7 +501,7 @@ def measure_envs(quick=False, progress=print):
         import stable_baselines3  # noqa: F401  (BatchedSubprocVecEnv is an SB3 VecEnv)
     except ImportError:
         batched = ()
-        notes.append("stable-baselines3 not installed: the batched vector env (softarm_env.vector) is not measured; "
+        notes.append("stable-baselines3 not installed: the batched vector env (softarm_env.sb3) is not measured; "
                      "async_scaling_2 is Gymnasium's AsyncVectorEnv figure")
     for env_id in scaling_ids:
         configs = (("sync", 1), ("sync", 2), ("async", 1), ("async", 2), ("async_spin", 2)) + batched
@@ -536,7 +536,7 @@ def measure_envs(quick=False, progress=print):
         async_scaling_2=async_2,
         async_scaling_2_config=headline,
         async_scaling_2_per_env=async_2_per_env,
-        # Gymnasium's AsyncVectorEnv, one env per worker, 2 workers (the figure of sessions 1-2)
+        # Gymnasium's AsyncVectorEnv, one env per worker, 2 workers
         gym_async_scaling_2=gym_async,
         gym_async_scaling_2_per_env=gym_async_per_env,
         # the same with the worker that polls before blocking (softarm_env.bench.vector_worker)
@@ -546,7 +546,7 @@ def measure_envs(quick=False, progress=print):
     )
     if batched:
         out[f"batched_scaling_1x{k}"] = scaling(f"batched_1x{k}")[0]  # batching alone, in 1 worker
-        # both blocks in worker processes, the main process waiting (session 3's async_scaling_2)
+        # both blocks in worker processes, the main process waiting
         out["batched_subprocess_scaling_2"] = scaling(f"batched_2x{k}")[0]
     if notes:
         out["env_notes"] = notes

@@ -1,7 +1,7 @@
 """Where an env.step spends its time beyond mj_step: a pyinstrument profile per environment.
 
     .venv/bin/pip install pyinstrument      # profiling only, not a dependency
-    .venv/bin/python benchmarks/bench_env_profile.py [ENV_ID ...] [--steps 300]
+    .venv/bin/python scripts/profiling/bench_env_profile.py [ENV_ID ...] [--steps 300]
 
 Prints, for each id, the call tree of ``env.unwrapped.step`` under random actions (the catapult
 keeps its mass attached, as in ``softarm bench``), and the time split into mj_step and the rest: the targets for cutting the env overhead of issue 7.

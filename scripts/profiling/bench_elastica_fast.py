@@ -3,7 +3,7 @@
 Prints microseconds per call (median of repeats) and, for comparison in the same run, the cost of
 the exact scalar solve (Brent on the closed form) it replaces. Run:
 
-    .venv/bin/python benchmarks/bench_elastica_fast.py
+    .venv/bin/python scripts/profiling/bench_elastica_fast.py
 """
 
 from __future__ import annotations

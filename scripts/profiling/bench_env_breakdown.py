@@ -1,6 +1,6 @@
 """Where the env.step time goes beyond the physics, without a profiler's inflation.
 
-    .venv/bin/python benchmarks/bench_env_breakdown.py [ENV_ID ...] [--steps 300]
+    .venv/bin/python scripts/profiling/bench_env_breakdown.py [ENV_ID ...] [--steps 300]
 
 Times (thread CPU time, so a shared machine's load does not enter) each stage of
 ``SoftArmEnv.step`` by wrapping the stage methods of one env instance: the action check, the

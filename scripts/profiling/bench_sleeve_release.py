@@ -1,6 +1,6 @@
 """Timing of the sliding-sleeve solver (prints figures; never asserts on time).
 
-    python benchmarks/bench_sleeve_release.py
+    python scripts/profiling/bench_sleeve_release.py
 
 Reports, in one run so that ratios are comparable: the table build, one recorded release, N
 releases one by one versus the same N as one vectorised batch, and one transition load.

@@ -1,7 +1,7 @@
 """env.step overhead of a baseline source tree against the working tree, paired in one process.
 
     git archive HEAD softarm_env assets | tar -x -C /tmp/softarm_base   # the baseline, e.g. HEAD
-    .venv/bin/python benchmarks/bench_env_ab.py --baseline /tmp/softarm_base [--steps 200] [--reps 2] [ID ...]
+    .venv/bin/python scripts/profiling/bench_env_ab.py --baseline /tmp/softarm_base [--steps 200] [--reps 2] [ID ...]
 
 On a shared machine, two runs of the bench a minute apart can differ by more than a code change
 does. Here both versions live in the same process: the baseline package is copied to a temporary

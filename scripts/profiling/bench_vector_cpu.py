@@ -1,6 +1,6 @@
 """CPU-time ceiling of the project's vector env on n cores, measurable on a busy machine.
 
-    .venv/bin/python benchmarks/bench_vector_cpu.py [ENV_ID ...]
+    .venv/bin/python scripts/profiling/bench_vector_cpu.py [ENV_ID ...]
 
 Throughput scaling needs an idle machine; what a vector env costs in CPU does not. For
 ``BatchedSubprocVecEnv`` with w workers of k envs, this measures the CPU time per env step of the
@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 
 from softarm_env.bench.envs import env_ids, random_actions
-from softarm_env.vector import BatchedSubprocVecEnv
+from softarm_env.sb3 import BatchedSubprocVecEnv
 
 
 def proc_cpu(pid):
