@@ -143,3 +143,21 @@ def test_compass_stays_closed():
     assert dist.max() < TIP_TOL, f"max distance to the compass curve {dist.max():.2e} l"
     assert run.tip[-1] == pytest.approx(run.tip[0], abs=1e-2)
     assert run.out_of_plane < OUT_OF_PLANE_TOL
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("load_ratio", [1.5, 3.0, 5.0])
+def test_dynamic_snap_at_the_experiment_clamp_speed_agrees_with_the_flex_rod(load_ratio):
+    """omega = 0.014 rad/s (thesis ch. 7), the preset's real strip: the chain and flex rods snap at
+    the same clamp angle (measured within 0.001 pi of each other), within 0.02 pi of alpha_s."""
+    a_s = clamp.snap_angle(load_ratio)
+    snaps = {}
+    for backend in ("chain", None):
+        run = rotate_clamp(
+            load_ratio, a_s + 0.15 * math.pi, omega=0.014, alpha_start=a_s - 0.05 * math.pi, backend=backend,
+            rod_mass_ratio=None, sample_every=2,
+        )
+        assert run.snap_angle is not None
+        snaps[backend] = run.snap_angle
+    assert abs(snaps["chain"] - a_s) < SNAP_TOL
+    assert abs(snaps["chain"] - snaps[None]) < 0.005 * math.pi
