@@ -11,7 +11,7 @@ Checks, each against a quantity the simulation does not contain:
 
 The chain's hinges make the held force cog with the hinges' position relative to the exit roller
 (a roller pressing on a kink of the chain has an axial reaction the smooth rod lacks; amplitude
-~ (h / pitch) M_e^2/(2B), a sawtooth of period h), so forces are averaged over a slow feed sweep
+~ 0.4 (h / pitch) M_e^2/(2B), a sawtooth of period h; see models.rollers), so forces are averaged over a slow feed sweep
 of one segment, back and forth.
 """
 

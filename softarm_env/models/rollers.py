@@ -32,14 +32,30 @@ exit tilt d, N = F) gives the axial sum of the roller forces on the rod [N], out
 
 with F = P (-g_hat) the tip load in statics, a the sleeve inclination from the upward vertical
 and d the tilt in the sense of a. With d = 0 and M_c = 0 this is the configurational force
-M_e^2/(2B) of the ideal sleeve (thesis eq. 10.27); the clearance is what tilts the rod at the
-exit: d ~ clearance/lever + M_e lever/(3B) with the roller pitch as the lever.
+M_e^2/(2B) of the ideal sleeve (thesis eq. 10.27). The clearance is what tilts the rod at the
+exit: leaning on the exit roller on one side and on the next roller in (pitch L = span /
+(n_pairs - 1)) on the other, the rod crosses the play 2 c over L and bends under the exit moment as
+a simply supported span, d ~ 2 c / L + M_e L / (3B); at the thesis geometry (c = 0.5 mm, L = 25.8
+mm) that is 3.9 deg at p = 2, a = 45 deg, measured 4.2 deg (tests/test_models_rollers.py).
 
-Contacts. Near-rigid rows: solimp (0.9999, 0.9999, 0.001) and solref time constant 2 ms at
-damping ratio 1, which needs the discrete integrator at a physics step of at most 1 ms; MuJoCo's
-default contact parameters let the rod sink millimetres into the rollers and the forces lose the
-precision that eq. (1) needs (the transverse reactions are ~M_e / pitch, tens of times the axial
-resultant). The penetration of the resulting contacts is 0.1-10 um.
+Discretisation at the exit. A roller pressing on a hinge's kink of the chain meets the rod's
+surface on the capsules' rounded joint, where the normal has an axial part the smooth rod lacks, so
+the held force cogs with the hinges' position relative to the exit roller: a sawtooth of period h
+and amplitude ~ 0.4 (h / L) M_e^2/(2B) (measured at p = 2, a = 45 deg: +-45 % at h = l/20, +-23 % at
+l/40). Eq. (1) holds for the mean over one segment of travel (measured: 0.03-0.1 %), so the
+tests average over a slow feed sweep of one segment.
+
+Contacts. Near-rigid rows: solimp (0.9999, 0.9999, 0.001) and solref (1 ms, damping ratio 1),
+which needs the discrete integrator at a physics step of at most 1 ms; MuJoCo's default contact
+parameters let the rod sink millimetres into the rollers and the forces lose the precision that
+eq. (1) needs (the transverse reactions are ~M_e / L, tens of times the axial resultant).
+Measured (p = 2, a = 45 deg, h = l/40): penetration 3 um at dt = 1 ms (7 um with a 2 ms time
+constant). The time constant also sets what the impacts of the chain's kinks on the rollers
+dissipate in a free release (p = 4.5, a = 30 deg, zeta = 0.04, h = l/40, dt = 0.5 ms; energy lost
+beyond the tip damper's work, in units of that work): 10.0 at 2 ms, 5.1 at 1 ms, 5.2 at 0.5 ms,
+against 2.5 for the ideal sleeve; a damping ratio below 1 dissipates less (3.3 at 0.2) but lets
+the held rod chatter on the rollers (0.6-2 mm penetration, eq. (1) off by 17-43 %), so it stays 1
+(scripts/roller_dissipation.py).
 """
 
 from __future__ import annotations
@@ -85,7 +101,7 @@ class RollerGeometry:
     span: float | None = None
     clearance: float = 5e-4
     length: float = 0.025
-    solref: tuple = (0.002, 1.0)
+    solref: tuple = (0.001, 1.0)
     solimp: tuple = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 
     def __post_init__(self):
