@@ -17,8 +17,7 @@ import pytest
 from scipy import integrate, linalg
 
 from softarm_env.elastica import clamp as ec
-
-TWO_PI = 2.0 * math.pi
+from softarm_env.elastica._elliptic import TWO_PI
 
 
 def _rhs(w2, alpha):

@@ -17,14 +17,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import softarm_env.elastica as E
-from softarm_env.elastica._elliptic import LOAD_RATIO_RANGE, MAX_ABS_ANGLE
+from softarm_env.elastica._elliptic import LOAD_RATIO_RANGE, MAX_ABS_ANGLE, TWO_PI
 from softarm_env.elastica.clamp_fast import MAX_LOAD_RATIO as FAST_MAX
 from softarm_env.elastica.reach import ARM_LENGTH_RANGE
 from softarm_env.elastica.sleeve_release import MIN_LOAD
 from softarm_env.elastica.sleeve_static import K_HALF
 
 PI = math.pi
-TWO_PI = 2.0 * math.pi
 R_MIN, R_MAX = LOAD_RATIO_RANGE
 
 QUICK = settings(max_examples=25, deadline=None, derandomize=True, database=None,
@@ -49,7 +48,7 @@ def between(lo, hi, **kw):
 
 load_ratios = between(R_MIN, R_MAX)
 # Where the closed form and the fast path agree to 1e-9 l (near the ends of LOAD_RATIO_RANGE
-# the known losses of ``test_near_straight_accuracy`` and ``test_tiny_tip_angles`` come in).
+# the accuracy limits stated in ``_elliptic`` and ``test_tiny_tip_angles`` come in).
 consistent_load_ratios = between(1e-4, FAST_MAX)
 above_critical = between(1.0, R_MAX, exclude_min=True)
 fast_load_ratios = between(R_MIN, FAST_MAX)
@@ -61,9 +60,10 @@ def _finite(*values):
 
 
 def _stable_alpha(r, frac, turns=0):
-    """A clamp angle on the stable branch, at least 1e-3 rad from a straight configuration
-    (nearer, the closed form has a known loss of accuracy: ``test_near_straight_accuracy``):
-    a fraction of [1e-3, alpha_s] above Pcr, of [1e-3, pi - 1e-3] plus ``turns`` turns below."""
+    """A clamp angle on the stable branch: a fraction of [1e-3, alpha_s] above Pcr, of
+    [1e-3, pi - 1e-3] plus ``turns`` turns below. It keeps 1e-3 rad from the straight rod (nearer,
+    the accuracy limits stated in ``_elliptic`` and ``test_tiny_tip_angles`` apply) and from the
+    inverted one, the singular point of the branch at P = Pcr (resolved to ~eps^(1/3) only)."""
     top = E.snap_angle(r) if r > 1.0 else PI - 1e-3
     a = math.copysign(1e-3 + abs(frac) * (top - 1e-3), frac)
     return a + TWO_PI * turns if r <= 1.0 else a
@@ -219,13 +219,22 @@ def test_ints_are_numbers(r, a):
     assert E.stable_equilibrium(np.int64(r), np.int32(a)).tip.tolist() == E.stable_equilibrium(float(r), float(a)).tip.tolist()
 
 
-@pytest.mark.xfail(strict=True, reason="known: scipy's first-order ellipj for 1 - m < 1e-10 (see _elliptic)")
-@pytest.mark.parametrize("fn", [lambda r, a: E.stable_equilibrium(r, a).tip[0], lambda r, a: float(E.stable_branch_state(r, a).x)])
-def test_near_straight_accuracy(fn):
-    """Near the hanging rod the elastica is linear: x = alpha tanh(omega_l) / omega_l + O(alpha^3)."""
-    r, alpha = 0.5, 1e-7
-    w = 0.5 * PI * math.sqrt(r)
-    assert fn(r, alpha) == pytest.approx(alpha * math.tanh(w) / w, rel=1e-9)
+@pytest.mark.parametrize("load_ratio, alpha", [(1e-6, 1e-7), (0.5, 1e-5), (0.5, 1e-7), (3.0, 1e-7), (25.0, 1e-9)])
+def test_near_straight_accuracy(load_ratio, alpha):
+    """Near the hanging rod the elastica is linear: x = alpha tanh(omega_l) / omega_l + O(alpha^3).
+
+    These tip angles (< 2e-5 rad) are where scipy's ellipj expands to first order in 1 - m and the
+    closed form is evaluated at omega_l instead (``_elliptic._from_omega``)."""
+    w = 0.5 * PI * math.sqrt(load_ratio)
+    linear = alpha * math.tanh(w) / w
+    assert E.stable_equilibrium(load_ratio, alpha).tip[0] == pytest.approx(linear, rel=1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="known: clamp_fast keeps the u0 form near the straight rod (see _elliptic)")
+def test_fast_near_straight_accuracy():
+    """The fast path on the same linear limit (P = Pcr/2, where its Newton solve meets psi_l fully)."""
+    w = 0.5 * PI * math.sqrt(0.5)
+    assert float(E.stable_branch_state(0.5, 1e-7).x) == pytest.approx(1e-7 * math.tanh(w) / w, rel=1e-9)
 
 
 @pytest.mark.xfail(strict=True, reason="known: stable_tip_angle's Brent tolerance is absolute (1e-15 rad)")

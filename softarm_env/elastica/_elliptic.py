@@ -40,16 +40,14 @@ psi -> psi + 2 pi j (same shape, clamp angle alpha + 2 pi j). The mapping psi_l 
 smooth function on the whole real line, so the equilibrium set at a given alpha is the root set
 of ``clamp_angle(omega_l, psi_l) - alpha``, and folds (snap-back) are its stationary points.
 
-Accuracy near the straight rod (a known limitation). For 1 - m < 1e-10, i.e. tip angles within
-2e-5 rad of 2 pi j, scipy's ``ellipj`` switches to an expansion to first order in 1 - m, which is
-wrong near u = K; u0 = K - omega_l lies there unless omega_l is large. Those near-straight
-equilibria (clamp angles below ~1e-5 cosh(omega_l) rad) then carry large relative errors in
-the tip angle and x, up to 1e-8 l in absolute terms (0.5 % of x at alpha = 1e-5, P = Pcr/2, and
-100 % at alpha = 1e-7, P = 1e-6 Pcr, against x = alpha tanh(omega_l) / omega_l + O(alpha^3));
-``clamp_fast`` shares them. The identities cn(K - w) = k' sd(w),
-dn(K - w) = k' nd(w), sn(K - w) = cd(w), E - eps(K - w) = eps(w) - m sn(w) cd(w) and
-1 - c cd(w) = m1 / (dn(w) (dn(w) + c cn(w))) (c = cos(psi_l/2)) evaluate the same closed form at
-w = omega_l, small there, without the loss.
+Near the straight rod. For 1 - m < 1e-10, i.e. tip angles within 2e-5 rad of 2 pi j, scipy's
+``ellipj`` switches to an expansion to first order in 1 - m, which is wrong near u = K, and
+u0 = K - omega_l lies there unless omega_l is large (relative errors of up to 100 % in x). There
+(omega_l < K/2) the same closed form is evaluated at w = omega_l instead (``_from_omega``), where
+the expansion is accurate; the u0 form is used everywhere else, and always in ``clamp_fast``,
+whose numbers the environments' recorded rollouts depend on. Just outside that band the u0
+form still loses ~eps K / (omega_l sin(psi_r/2)) in x, relative: 1e-3 (2e-8 l) at P = 1e-8 Pcr
+and 3e-8 at P = Pcr/2, for psi_r = 2.1e-5.
 
 Stability (thesis sec. 3.3): the second variation is
     delta^2 V = 1/2 int_0^l (B eta'^2 + F cos(psi) eta^2) ds,   eta(0) = 0.
@@ -72,11 +70,11 @@ TWO_PI = 2.0 * math.pi
 
 #: P/Pcr over which the rotating-clamp closed form, evaluated with scipy.special, holds to ~5e-11
 #: (lengths / l, angles in rad; checked against 60-digit arithmetic) for tip angles more than
-#: 2e-5 rad from the straight rod (see "Accuracy near the straight rod" above). Below the range
+#: 1e-2 rad from the straight rod (nearer, see "Near the straight rod" above). Below the range
 #: the tip position, a difference of elliptic functions at K and K - omega_l divided by omega_l,
 #: loses digits as ~5e-15 / omega_l (3e-11 at the lower end). Above it the fold's tip angle falls
-#: below 2e-5, into the same first-order expansion of ``ellipj``: at P/Pcr = 250 the tip is off
-#: by 2e-7 l.
+#: below 2e-5, into the first-order expansion of ``ellipj`` at u0 near -K: at P/Pcr = 250 the tip
+#: is off by 2e-7 l.
 LOAD_RATIO_RANGE = (1e-8, 200.0)
 
 #: Largest |clamp angle| [rad] accepted where the branch is 2 pi periodic: reducing alpha by
@@ -86,6 +84,11 @@ MAX_ABS_ANGLE = 1e4
 # Below this distance from the straight configurations psi_l = 0, 2 pi the parameter m rounds to 1
 # and K(m) is infinite; the rod is then straight along the force to machine precision.
 _STRAIGHT_EPS = 1e-12
+# The tip state evaluated at omega_l (``_from_omega``) needs only m1 = sin^2(psi_l/2) > 0: it stays
+# exact down to where m1 underflows. Cutting at _STRAIGHT_EPS instead would put the straight rod
+# in place of tip angles ~1e-12, which large loads reach at clamp angles ~1e-12 cosh(omega_l)
+# (4e-3 rad at P/Pcr = 200).
+_TIP_STRAIGHT_EPS = 1e-150
 
 
 def omega_of(load_ratio: float) -> float:
@@ -97,7 +100,11 @@ def _reduce(psi_l):
     """Split psi_l = psi_r + 2 pi j with psi_r in [0, 2 pi)."""
     psi_l = np.asarray(psi_l, dtype=float)
     j = np.floor(psi_l / TWO_PI)
-    return psi_l - TWO_PI * j, j
+    psi_r = psi_l - TWO_PI * j
+    # psi_l just below a multiple of 2 pi can round to psi_r = 2 pi, whose sin(psi_r / 2) is the
+    # rounding error of pi, not 0: it is the straight rod of the next turn
+    up = psi_r >= TWO_PI
+    return np.where(up, 0.0, psi_r), np.where(up, j + 1.0, j)
 
 
 def _modulus(psi_r):
@@ -150,6 +157,36 @@ def _at_clamp(omega_l, psi_l, straight_tol) -> _AtClamp:
     return _AtClamp(omega_l, psi_r, j, k, ms, m1s, straight, K, u0, sn0, cn0, dn0, ph0)
 
 
+# scipy's ellipj switches to an expansion to first order in 1 - m at and above this parameter; the
+# expansion is accurate only for |u| well below K.
+_ELLIPJ_EXPANSION_M = 0.9999999999
+
+
+def _near_straight(c: _AtClamp):
+    """Rows whose u0 = K - omega_l is near K inside ellipj's expansion (see the module docstring)."""
+    return (c.m >= _ELLIPJ_EXPANSION_M) & (c.omega_l < 0.5 * c.K)
+
+
+def _from_omega(c: _AtClamp):
+    """alpha, x, y of the closed form evaluated at w = omega_l, which is small where u0 is near K.
+
+    With sn(K - w) = cd(w), cn(K - w) = k' sd(w) (DLMF 22.4.3) and the addition formula of
+    eps(u) = E(am u | m) (DLMF 22.16.27), E - eps(K - w) = eps(w) - m sn(w) cd(w), so
+
+        x / l = sin(psi_l) sd(w) / w,   y / l = [2 (eps(w) - m sn(w) cd(w)) - w] / w,
+
+    and alpha = pi + 2 arcsin(k cd(w)) is 4 arcsin(sqrt(d/2)) for k < 0 and 2 pi minus that for
+    k > 0, with d = 1 - |k| cd(w) = m1 / (dn(w) (dn(w) + |k| cn(w))), free of cancellation.
+    """
+    sn, cn, dn, ph = special.ellipj(c.omega_l, c.m)
+    with np.errstate(invalid="ignore", divide="ignore"):  # in rows the caller discards
+        d = c.m1 / (dn * (dn + np.abs(c.k) * cn))
+        beta = 4.0 * np.arcsin(np.sqrt(0.5 * d))
+        x = np.sin(c.psi_r) * sn / (dn * c.omega_l)
+        y = (2.0 * (special.ellipeinc(ph, c.m) - c.m * sn * cn / dn) - c.omega_l) / c.omega_l
+    return np.where(c.k < 0.0, beta, TWO_PI - beta), x, y
+
+
 def clamp_angle(omega_l, psi_l):
     """Clamp angle alpha = psi(0) of the equilibrium whose free-end tangent angle is psi_l.
 
@@ -162,8 +199,11 @@ def clamp_angle(omega_l, psi_l):
     -------
     alpha : ndarray [rad], the clamp angle (tangent angle at s = 0 from the force direction).
     """
-    c = _at_clamp(omega_l, psi_l, _STRAIGHT_EPS)
+    c = _at_clamp(omega_l, psi_l, _TIP_STRAIGHT_EPS)
     alpha = np.pi + 2.0 * np.arcsin(np.clip(c.k * c.sn0, -1.0, 1.0))
+    near = _near_straight(c)
+    if near.any():
+        alpha = np.where(near, _from_omega(c)[0], alpha)
     return np.where(c.straight, c.psi_r, alpha) + TWO_PI * c.turns
 
 
@@ -181,11 +221,14 @@ def tip_state(omega_l, psi_l):
     x, y : ndarray, tip position / l in the force frame (force along -Y).
     moment : ndarray, clamp moment M(0) / (F l), counterclockwise positive (= -x by moment balance).
     """
-    c = _at_clamp(omega_l, psi_l, _STRAIGHT_EPS)
+    c = _at_clamp(omega_l, psi_l, _TIP_STRAIGHT_EPS)
     eps0 = special.ellipeinc(c.am0, c.m)
     alpha = np.pi + 2.0 * np.arcsin(np.clip(c.k * c.sn0, -1.0, 1.0))
     x = -2.0 * c.k * c.cn0 / c.omega_l
     y = (2.0 * special.ellipe(c.m) - c.K - 2.0 * eps0 + c.u0) / c.omega_l
+    near = _near_straight(c)
+    if near.any():
+        alpha, x, y = (np.where(near, v, u) for v, u in zip(_from_omega(c), (alpha, x, y)))
     alpha = np.where(c.straight, c.psi_r, alpha)
     x = np.where(c.straight, 0.0, x)
     y = np.where(c.straight, -np.cos(c.psi_r), y)

@@ -296,3 +296,212 @@ def ballistic_landing(x, y, vx, vy, ground_y, gravity):
     h = max(y - ground_y, 0.0)
     t = (vy + math.sqrt(vy * vy + 2.0 * gravity * h)) / gravity
     return x + vx * t
+
+
+def _cubic_weights(f):
+    """Lagrange weights of the 4 nodes -1, 0, 1, 2 at f in [0, 1] (cubic interpolation on a uniform grid)."""
+    fm1, fm2, fp1 = f - 1.0, f - 2.0, f + 1.0
+    return -f * fm1 * fm2 / 6.0, fp1 * fm1 * fm2 * 0.5, -fp1 * f * fm2 * 0.5, fp1 * f * fm1 / 6.0
+
+
+def _stencil(pos, n):
+    """First node i of the 4-node stencil around pos in [0, n - 1] and the offset f of pos from node i + 1."""
+    i = int(pos)
+    i = 1 if i < 1 else (n - 3 if i > n - 3 else i)
+    return i - 1, pos - i
+
+
+class BranchSurface:
+    r"""Quasi-static tip of the clamped elastica on the primary branch, tabulated over (P/Pcr, alpha).
+
+    For the environments whose load ratio changes within an episode (the feed changes l, the
+    sleeve lets the rod slide), where :class:`BranchTable` (one load ratio) does not apply. Two
+    tables of the exact fast path ``stable_branch_state``, evaluated by tensor-product cubic
+    interpolation in coordinates in which the tip is smooth:
+
+    * P/Pcr in [``HIGH_LOW``, 25]: rows uniform in sigma = sqrt(P/Pcr - 1), columns
+      c = 1 - sqrt(1 - |alpha|/alpha_s) (the square-root singularity at the fold), alpha_s of the
+      query interpolated from the rows' exact values;
+    * P/Pcr in [0, ``LOW_HIGH``]: rows uniform in -log(1 - P/Pcr) (the tip near alpha = pi grows
+      like 1 / (1 - P/Pcr) towards the buckling load), columns c = 1 - (1 - |alpha|/pi)^(1/3)
+      (alpha reduced to [-pi, pi]: the branch is 2 pi periodic there);
+
+    x odd and y even in alpha. Where the tables are not smooth enough, the exact scalar solve
+    (:func:`softarm_env.elastica.clamp_fast.primary_tip_or_none`) answers instead: around
+    P/Pcr = 1, where the fold appears, and within ``FOLD_BAND`` of the fold (|alpha| / alpha_s
+    > 1 - FOLD_BAND), which also makes "no branch" (None) the exact path's answer. The error of
+    the tabulated tip is below ``ERROR_BOUND`` (in l; the largest error found on random points is
+    given in tests/test_envs_branch_tables.py). A query costs a few microseconds instead of the
+    exact solve's tens. Built once per process (:func:`branch_surface`, a vectorised exact call
+    on about 30 000 nodes, cached on disk under ``$SOFTARM_CACHE`` or ``~/.cache/softarm_env``).
+    """
+
+    ERROR_BOUND = 2e-5
+    HIGH_LOW = 1.1
+    LOW_HIGH = 0.9
+    FOLD_BAND = 2e-3
+    _HIGH_ROWS, _HIGH_COLS = 97, 193
+    _LOW_ROWS, _LOW_COLS = 41, 257
+
+    def __init__(self, tables=None):
+        s_lo, s_hi = math.sqrt(self.HIGH_LOW - 1.0), math.sqrt(MAX_LOAD_RATIO - 1.0)
+        self._s_lo = s_lo
+        self._s_scale = (self._HIGH_ROWS - 1) / (s_hi - s_lo)
+        self._r_scale = (self._LOW_ROWS - 1) / -math.log1p(-self.LOW_HIGH)
+        self._c_hi = 1.0 - math.sqrt(self.FOLD_BAND)
+        if tables is None:
+            tables = self.compute()
+        hx, hy, a_s, lx, ly = tables
+        self._hx, self._hy, self._alpha_s = hx, hy, a_s
+        self._lx, self._ly = lx, ly
+
+    @classmethod
+    def compute(cls):
+        """The table values (exact fast path) as nested lists: high x, high y, alpha_s of the rows, low x, low y."""
+        sig = np.linspace(math.sqrt(cls.HIGH_LOW - 1.0), math.sqrt(MAX_LOAD_RATIO - 1.0), cls._HIGH_ROWS)
+        r = 1.0 + sig**2
+        a_s = np.asarray(snap_angle_fast(r), float)
+        # columns up to the edge of the fold band, where the exact solve takes over
+        c = np.linspace(0.0, 1.0 - math.sqrt(cls.FOLD_BAND), cls._HIGH_COLS)
+        a = a_s[:, None] * (1.0 - (1.0 - c[None, :]) ** 2)
+        st = stable_branch_state(np.broadcast_to(r[:, None], a.shape), np.minimum(a, a_s[:, None]))
+        rl = -np.expm1(-np.linspace(0.0, -math.log1p(-cls.LOW_HIGH), cls._LOW_ROWS))
+        rl[0] = 1e-8  # the fast path's smallest load ratio (the straight rod)
+        cl = np.linspace(0.0, 1.0, cls._LOW_COLS)
+        al = math.pi * (1.0 - (1.0 - cl) ** 3)
+        sl = stable_branch_state(np.broadcast_to(rl[:, None], (rl.size, cl.size)), np.broadcast_to(al[None, :], (rl.size, cl.size)))
+        return st.x.tolist(), st.y.tolist(), a_s.tolist(), sl.x.tolist(), sl.y.tolist()
+
+    @staticmethod
+    def _interp(tx, ty, i, wr, j, wc):
+        x = y = 0.0
+        c0, c1, c2, c3 = wc
+        for k in range(4):
+            rx, ry, w = tx[i + k], ty[i + k], wr[k]
+            x += w * (c0 * rx[j] + c1 * rx[j + 1] + c2 * rx[j + 2] + c3 * rx[j + 3])
+            y += w * (c0 * ry[j] + c1 * ry[j + 1] + c2 * ry[j + 2] + c3 * ry[j + 3])
+        return x, y
+
+    def tip(self, load_ratio, alpha):
+        """(x, y) / l on the primary branch at (P/Pcr, alpha), or None where the branch does not exist."""
+        r, a = load_ratio, alpha
+        if self.HIGH_LOW <= r <= MAX_LOAD_RATIO:
+            pos = (math.sqrt(r - 1.0) - self._s_lo) * self._s_scale
+            i, f = _stencil(pos, self._HIGH_ROWS)
+            wr = _cubic_weights(f)
+            s = self._alpha_s
+            a_s = wr[0] * s[i] + wr[1] * s[i + 1] + wr[2] * s[i + 2] + wr[3] * s[i + 3]
+            u = abs(a) / a_s
+            c = 1.0 - math.sqrt(1.0 - u) if u < 1.0 else 1.0
+            if c > self._c_hi:
+                return primary_tip_or_none(r, a)  # the fold band: exact, and None past the fold
+            cpos = c * (self._HIGH_COLS - 1) / self._c_hi
+            j, g = _stencil(cpos, self._HIGH_COLS)
+            x, y = self._interp(self._hx, self._hy, i, wr, j, _cubic_weights(g))
+        elif 0.0 <= r <= self.LOW_HIGH and math.isfinite(a):
+            if not -math.pi <= a <= math.pi:
+                a = math.remainder(a, TWO_PI)
+            u = min(abs(a) / math.pi, 1.0)
+            i, f = _stencil(-math.log1p(-r) * self._r_scale, self._LOW_ROWS)
+            j, g = _stencil((1.0 - (1.0 - u) ** (1.0 / 3.0)) * (self._LOW_COLS - 1), self._LOW_COLS)
+            x, y = self._interp(self._lx, self._ly, i, _cubic_weights(f), j, _cubic_weights(g))
+        else:
+            return primary_tip_or_none(r, a)  # around P/Pcr = 1, and the fast path's own errors
+        return (-x if a < 0.0 else x), y
+
+
+def _surface_cache_path():
+    import hashlib
+    import os
+    import pathlib
+
+    root = os.environ.get("SOFTARM_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "softarm_env"
+    )
+    s = BranchSurface
+    key = repr((s.HIGH_LOW, s.LOW_HIGH, s.FOLD_BAND, s._HIGH_ROWS, s._HIGH_COLS, s._LOW_ROWS, s._LOW_COLS, MAX_LOAD_RATIO))
+    return pathlib.Path(root) / f"branch_surface_{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz", key
+
+
+@functools.lru_cache(maxsize=None)
+def branch_surface():
+    """The process-wide :class:`BranchSurface`: its values from the disk cache, else computed (seconds) and stored."""
+    import os
+
+    path, key = _surface_cache_path()
+    tables = None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if str(z["key"]) == key:
+                tables = (z["hx"].tolist(), z["hy"].tolist(), z["a_s"].tolist(), z["lx"].tolist(), z["ly"].tolist())
+    except (OSError, ValueError, KeyError):
+        pass
+    if tables is None:
+        tables = BranchSurface.compute()
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
+            hx, hy, a_s, lx, ly = (np.asarray(t, float) for t in tables)
+            np.savez(tmp, key=np.array(key), hx=hx, hy=hy, a_s=a_s, lx=lx, ly=ly)
+            os.replace(tmp, path)
+        except OSError:
+            pass
+    return BranchSurface(tables)
+
+
+def branch_prediction_tabulated(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
+    """:func:`branch_prediction` from :class:`BranchSurface` (error < ``BranchSurface.ERROR_BOUND`` l, a few us).
+
+    The same branch rule (the preferred branch within ``accept`` of the simulated tip, else the
+    nearest existing one); the tips compared are the tabulated ones.
+    """
+    r = float(load_ratio)
+    a = float(alpha)
+    surface = branch_surface()
+    if r <= 1.0:
+        x, y = surface.tip(r, a)
+        return x, y, 0
+
+    def primary(ak):
+        if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
+            return None
+        return surface.tip(r, ak)
+
+    return _select_branch(a, primary, tip_xy_over_l, prefer, accept)
+
+
+class EquilibriumLoadTable:
+    r"""The sleeve's quasi-static equilibrium load p_eq(alpha) (:func:`softarm_env.elastica.sleeve_static.sleeve_equilibrium_load`), tabulated.
+
+    p_eq falls from K(1/2)^2 at alpha = 0 to 0 at alpha = pi/2, where it has a half-integer power
+    series in pi/2 - alpha; in t = sqrt(pi/2 - alpha) it is smooth, so the table holds ``n`` nodes
+    uniform in t and is evaluated by cubic interpolation (error below ``ERROR_BOUND``, the largest
+    found being given in tests/test_envs_branch_tables.py), ~1 us instead of ~15. Returns 0 for
+    alpha outside [0, pi/2], where the equilibrium does not exist (the environment's convention).
+    """
+
+    ERROR_BOUND = 1e-7
+
+    def __init__(self, n=257):
+        from .sleeve_static import sleeve_equilibrium_load
+
+        t_max = math.sqrt(0.5 * math.pi)
+        t = np.linspace(0.0, t_max, n)
+        self._vals = [sleeve_equilibrium_load(min(max(0.5 * math.pi - float(v) * float(v), 0.0), 0.5 * math.pi)) for v in t]
+        self._vals[0] = 0.0
+        self._scale = (n - 1) / t_max
+        self._n = n
+
+    def __call__(self, alpha):
+        if not 0.0 <= alpha <= 0.5 * math.pi:
+            return 0.0
+        i, f = _stencil(math.sqrt(0.5 * math.pi - alpha) * self._scale, self._n)
+        w0, w1, w2, w3 = _cubic_weights(f)
+        v = self._vals
+        return max(w0 * v[i] + w1 * v[i + 1] + w2 * v[i + 2] + w3 * v[i + 3], 0.0)
+
+
+@functools.lru_cache(maxsize=None)
+def equilibrium_load_table():
+    """The process-wide :class:`EquilibriumLoadTable`."""
+    return EquilibriumLoadTable()
