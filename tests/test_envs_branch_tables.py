@@ -22,7 +22,17 @@ from softarm_env.elastica.clamp_fast import (
     stable_branch_state,
     tabulated_snap_angle,
 )
-from softarm_env.elastica.tables import BranchTable, BranchTipGrid, branch_prediction, branch_tip_grid
+from softarm_env.elastica.sleeve_static import sleeve_equilibrium_load
+from softarm_env.elastica.tables import (
+    BranchSurface,
+    BranchTable,
+    BranchTipGrid,
+    EquilibriumLoadTable,
+    branch_prediction,
+    branch_prediction_tabulated,
+    branch_surface,
+    branch_tip_grid,
+)
 
 TWO_PI = 2.0 * math.pi
 
@@ -140,6 +150,83 @@ def test_branch_table_matches_fast_path(load_ratio):
         xm, ym, _ = branch_prediction(load_ratio, a - 2 * math.pi)
         x, y, k = table.predict(a, (xm, ym))
         assert k == 1 and math.hypot(x - xm, y - ym) < 1e-5
+
+
+def _surface_points(rng, n):
+    """(P/Pcr, alpha) over the whole table: both tables, the exact band around Pcr, the folds."""
+    for _ in range(n):
+        kind = int(rng.integers(5))
+        if kind == 0:
+            r = float(rng.uniform(1e-6, BranchSurface.LOW_HIGH))
+        elif kind == 1:
+            r = float(rng.uniform(0.85, 1.15))
+        elif kind == 2:
+            r = float(min(BranchSurface.HIGH_LOW + rng.exponential(0.4), MAX_LOAD_RATIO))
+        else:
+            r = float(rng.uniform(BranchSurface.HIGH_LOW, MAX_LOAD_RATIO))
+        if r > 1.0 and kind == 4:  # at and around the fold
+            a = math.copysign(float(snap_angle_fast(r)) * (1.0 + rng.normal(0.0, 2e-3)), rng.uniform(-1, 1))
+        else:
+            a = float(rng.uniform(-2.2 * math.pi, 2.2 * math.pi))
+        yield r, a
+
+
+def test_branch_surface_error_bound_and_existence():
+    surface = branch_surface()
+    rng = np.random.default_rng(21)
+    worst, n_none, n_table = 0.0, 0, 0
+    for r, a in _surface_points(rng, 4000):
+        exact = primary_tip_or_none(r, a)
+        approx = surface.tip(r, a)
+        assert (exact is None) == (approx is None), (r, a)  # "no branch" exactly where the fast path says so
+        if exact is None:
+            n_none += 1
+            continue
+        err = math.hypot(approx[0] - exact[0], approx[1] - exact[1])
+        n_table += err > 0.0
+        worst = max(worst, err)
+    # 8.0e-6 l was the largest error on 6000 random points while writing this (the low table
+    # at small P/Pcr); the bound keeps a margin
+    assert worst < BranchSurface.ERROR_BOUND, worst
+    assert worst > 1e-8  # an interpolation, not the exact solve
+    assert n_none > 100 and n_table > 2000
+
+
+def test_branch_surface_cache_round_trip(tmp_path, monkeypatch):
+    monkeypatch.setenv("SOFTARM_CACHE", str(tmp_path))
+    built = branch_surface.__wrapped__()  # computed and stored
+    assert list(tmp_path.glob("branch_surface_*.npz"))
+    loaded = branch_surface.__wrapped__()
+    for r, a in [(0.3, 2.0), (3.0, -1.0), (24.0, 4.0), (1.0, 1.0)]:
+        assert loaded.tip(r, a) == built.tip(r, a)
+    for f in tmp_path.glob("branch_surface_*.npz"):
+        f.write_bytes(b"not a table")
+    assert branch_surface.__wrapped__().tip(3.0, -1.0) == built.tip(3.0, -1.0)  # a bad file is recomputed
+
+
+def test_branch_prediction_tabulated_matches_the_exact_choice():
+    rng = np.random.default_rng(23)
+    for r, a in _surface_points(rng, 1500):
+        prefer = [None, 0, 1, -1][int(rng.integers(4))]
+        tip = None if rng.random() < 0.1 else (float(rng.uniform(-1.2, 1.2)), float(rng.uniform(-1.2, 1.2)))
+        want = _oracle(r, a, tip, prefer)
+        got = branch_prediction_tabulated(r, a, tip, prefer=prefer)
+        assert (want is None) == (got is None), (r, a, tip, prefer)
+        if want is None:
+            continue
+        assert math.hypot(got[0] - want[0], got[1] - want[1]) < BranchSurface.ERROR_BOUND, (r, a, tip, prefer)
+        if got[2] != want[2]:  # only a tie within the table's error can choose the other branch
+            ds = [(x - tip[0]) ** 2 + (y - tip[1]) ** 2 for x, y in (got[:2], want[:2])]
+            assert abs(math.sqrt(ds[0]) - math.sqrt(ds[1])) < 2 * BranchSurface.ERROR_BOUND, (r, a, tip, prefer)
+
+
+def test_equilibrium_load_table():
+    table = EquilibriumLoadTable()
+    a = np.concatenate([np.linspace(0.0, 0.5 * math.pi, 5001), 0.5 * math.pi - np.geomspace(1e-12, 1e-1, 100)])
+    err = max(abs(table(float(x)) - sleeve_equilibrium_load(float(x))) for x in a)
+    # 4.4e-9 was the largest error on these points while writing this
+    assert 1e-12 < err < EquilibriumLoadTable.ERROR_BOUND, err
+    assert table(-1e-9) == 0.0 and table(0.5 * math.pi + 1e-9) == 0.0 and table(3.0) == 0.0
 
 
 def test_tables_import_neither_mujoco_nor_gymnasium():

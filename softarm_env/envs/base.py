@@ -140,8 +140,9 @@ SHARED_PARAMS = {
         Param("timestep", "float", 0.002, "s", "physics step", kind="float", low=0.0, high=0.05, low_open=True),
         Param(
             "synchronous_observation", "bool", False, "-",
-            "read the tip position and velocity at the state after the last physics step (False: the sensors of "
-            "the state before it, as -v0)",
+            "read the tip position and velocity at the state after the last physics step, and the elastica "
+            "features of Reach and Sleeve from tables (``softarm_env.elastica.tables.BranchSurface``, error "
+            "< 2e-5 l) (False: the sensors of the state before it and exact elastica solves, as -v0)",
             kind="bool",
         ),
         Param(
@@ -237,6 +238,10 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             check_int("camera_id", camera_id, -1, m.ncam - 1)
             camera_name = None  # camera_id wins over the default camera_name (Gymnasium refuses both)
         self._sync = value["synchronous_observation"]
+        # The elastica features of the -v1 configuration come from tables with stated error
+        # bounds; without synchronous observations (the -v0 configuration) they stay the exact
+        # solves the -v0 rollouts were recorded with.
+        self._tabulated = self._sync
         if render_mode == "human":
             problem = display_problem()
             if problem is not None:

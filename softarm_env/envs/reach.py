@@ -10,7 +10,7 @@ from scipy.interpolate import CubicSpline
 
 from ..elastica import optimal_arm, reaching_arm
 from ..elastica.clamp_fast import stable_branch_state
-from ..elastica.tables import SnapAngleTable, branch_prediction
+from ..elastica.tables import SnapAngleTable, branch_prediction, branch_prediction_tabulated
 from ..models import ArmModel, Damping
 from ..models.backends import resolve_backend, resolve_elements
 from ..models.params import PRESETS
@@ -425,6 +425,7 @@ class SoftArmReachEnv(SoftArmEnv):
             kwargs=kwargs,
         )
         self._dt = self.dt  # fixed: model timestep x frame_skip (MujocoEnv computes it on each access)
+        self._predict = branch_prediction_tabulated if self._tabulated else branch_prediction
 
     # ------------------------------------------------------------------------------------------
     def load_ratio_at(self, length):
@@ -605,7 +606,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._clamp_mom = arm.clamp_moment()
         self._feed_force = arm.feed_force()
         self._r = min(max(self.load_ratio_at(ell), 1e-9), 25.0)
-        px, py, k = branch_prediction(self._r, self._alpha, (x / ell, y / ell), prefer=self._branch)
+        px, py, k = self._predict(self._r, self._alpha, (x / ell, y / ell), prefer=self._branch)
         px *= ell
         py *= ell
         self._pxy = (px, py)
@@ -632,36 +633,35 @@ class SoftArmReachEnv(SoftArmEnv):
         a_s = self._alpha_s(self._r)
         margin = 2.0 if not math.isfinite(a_s) else min(max((a_s - abs(a)) / math.pi, -2.0), 2.0)
         (x, y), (vx, vy), (px, py), (tx, ty) = self._xy, self._vxy, self._pxy, self._txy
-        obs = np.array(
-            [
-                x / L, y / L,
-                vx / self._vscale, vy / self._vscale,
-                math.cos(a), math.sin(a), a / math.pi,
-                self._clamp_vel / self._w_speed,
-                self._ell / L,
-                self._ell_rate / self._v_feed,
-                tx / L, ty / L,
-                (tx - x) / L, (ty - y) / L,
-                px / L, py / L,
-                (tx - px) / L, (ty - py) / L,
-                margin,
-                self._r,
-            ],
-            dtype=np.float32,
-        )
+        vs = self._vscale
+        # one list, one float32 conversion: each entry is rounded once, as by separate arrays
+        vals = [
+            x / L, y / L,
+            vx / vs, vy / vs,
+            math.cos(a), math.sin(a), a / math.pi,
+            self._clamp_vel / self._w_speed,
+            self._ell / L,
+            self._ell_rate / self._v_feed,
+            tx / L, ty / L,
+            (tx - x) / L, (ty - y) / L,
+            px / L, py / L,
+            (tx - px) / L, (ty - py) / L,
+            margin,
+            self._r,
+        ]
         if self._observe_reaching:
-            obs = np.append(obs, np.float32((self._reaching[0] / math.pi, self._reaching[1] / L)))
+            vals += (self._reaching[0] / math.pi, self._reaching[1] / L)
         if self._observe_precision:
             e = 1.0 / (self._dist + self._precision_tol)
             w = 1.0 / (self._speed + self._v_tol)
-            obs = np.append(obs, np.float32(((tx - x) * e, (ty - y) * e, vx * w, vy * w)))
+            vals += ((tx - x) * e, (ty - y) * e, vx * w, vy * w)
         if self._observe_optimal_length:
             if self._optimal_target:
                 d = self._length_offset
-                obs = np.append(obs, np.float32((1.0, self._opt[1] / L, d / (self._length_error + self._len_scale))))
+                vals += (1.0, self._opt[1] / L, d / (self._length_error + self._len_scale))
             else:
-                obs = np.append(obs, np.zeros(3, np.float32))
-        return obs
+                vals += (0.0, 0.0, 0.0)
+        return np.array(vals, dtype=np.float32)
 
     def _task_step(self, a):
         self._update_features()

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..elastica.sleeve_static import sleeve_equilibrium_load
-from ..elastica.tables import branch_prediction
+from ..elastica.tables import branch_prediction, branch_prediction_tabulated, equilibrium_load_table
 from ..models import ArmModel, ArmParams, Damping
 from .base import SoftArmEnv, arm_kwargs
 from .validation import check_number, check_range
@@ -101,6 +101,10 @@ class _ExpSpline:
             res = res + c[k] * z
             z *= s
         return float(np.exp(res))
+
+
+def _exact_equilibrium_load(a):
+    return sleeve_equilibrium_load(a) if 0.0 <= a <= 0.5 * math.pi else 0.0
 
 
 class SoftArmSleeveEnv(SoftArmEnv):
@@ -281,6 +285,12 @@ class SoftArmSleeveEnv(SoftArmEnv):
             },
             kwargs=kwargs,
         )
+        if self._tabulated:
+            self._predict = branch_prediction_tabulated
+            self._equilibrium_load = equilibrium_load_table()
+        else:
+            self._predict = branch_prediction
+            self._equilibrium_load = _exact_equilibrium_load
 
     @property
     def release_load(self):
@@ -335,12 +345,12 @@ class SoftArmSleeveEnv(SoftArmEnv):
         self._clamp_mom = arm.clamp_moment()
         self._lam = self._ell / self._ell0
         self._p_now = self._mass * self._g * self._ell**2 / self._bending
-        self._p_eq = sleeve_equilibrium_load(a) if 0.0 <= a <= 0.5 * math.pi else 0.0
+        self._p_eq = self._equilibrium_load(a)
         self._ptr_now = self._p_tr(a)
         # Quasi-static clamped elastica of the current outer length (the sleeve exit as a clamp).
         ell = max(self._ell, 1e-6)
         r = min(max(self._p_now * math.pi**2 / 4.0, 1e-9), 25.0)
-        px, py, self._branch = branch_prediction(r, math.pi - a, (x / ell, y / ell), prefer=self._branch)
+        px, py, self._branch = self._predict(r, math.pi - a, (x / ell, y / ell), prefer=self._branch)
         px *= ell
         py *= ell
         self._pred = np.array([px, py])
