@@ -214,9 +214,10 @@ def test_reaching_arm_within_its_range(phi, radius, lo, span):
 @given(r=st.integers(1, 200), a=st.integers(-3, 3))
 def test_ints_are_numbers(r, a):
     """Python and NumPy integers are accepted and give the float's result bit for bit."""
-    a = 0 if r > 1 else a  # inside every branch
-    assert E.stable_equilibrium(r, a).tip.tolist() == E.stable_equilibrium(float(r), float(a)).tip.tolist()
-    assert E.stable_equilibrium(np.int64(r), np.int32(a)).tip.tolist() == E.stable_equilibrium(float(r), float(a)).tip.tolist()
+    # |a| <= 3 < alpha_s: inside every branch
+    want = E.stable_equilibrium(float(r), float(a)).tip.tolist()
+    assert E.stable_equilibrium(r, a).tip.tolist() == want
+    assert E.stable_equilibrium(np.int64(r), np.int32(a)).tip.tolist() == want
 
 
 @pytest.mark.parametrize("load_ratio, alpha", [(1e-6, 1e-7), (0.5, 1e-5), (0.5, 1e-7), (3.0, 1e-7), (25.0, 1e-9)])

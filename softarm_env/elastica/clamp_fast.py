@@ -442,7 +442,8 @@ def stable_branch_state(load_ratio, alpha, branch: str = "primary") -> BranchSta
         vals = _state_scalar(r, real("alpha", alpha, -MAX_ABS_ANGLE, MAX_ABS_ANGLE), branch)
         return BranchState(*(np.asarray(v) for v in vals))
     r, a = np.broadcast_arrays(
-        reals("load_ratio", load_ratio, MIN_LOAD_RATIO, MAX_LOAD_RATIO), reals("alpha", alpha, -MAX_ABS_ANGLE, MAX_ABS_ANGLE)
+        reals("load_ratio", load_ratio, MIN_LOAD_RATIO, MAX_LOAD_RATIO),
+        reals("alpha", alpha, -MAX_ABS_ANGLE, MAX_ABS_ANGLE),
     )
     shape = r.shape
     r = r.ravel()
@@ -543,7 +544,9 @@ def tabulated_snap_angle(load_ratio: float) -> float:
     """
     r = float(load_ratio)
     if not MIN_LOAD_RATIO <= r <= MAX_LOAD_RATIO:
-        raise ValueError(f"load_ratio must lie in [{MIN_LOAD_RATIO}, {MAX_LOAD_RATIO}] for the fast path, got {load_ratio!r}")
+        raise ValueError(
+            f"load_ratio must lie in [{MIN_LOAD_RATIO}, {MAX_LOAD_RATIO}] for the fast path, got {load_ratio!r}"
+        )
     if r <= 1.0:
         return math.inf
     t = _tables()
