@@ -19,11 +19,12 @@ import numpy as np  # noqa: E402
 from scipy import optimize  # noqa: E402
 
 from ..elastica import _elliptic  # noqa: E402
+from ..elastica._elliptic import TWO_PI  # noqa: E402
 from ..elastica import clamp as ec  # noqa: E402
 from ..elastica import reach  # noqa: E402
 
 PI = math.pi
-TWO_PI = 2.0 * PI
+
 _UNSTABLE_STYLE = {1: "--", 2: ":"}  # by mode n
 
 # Experimental snap angles read from the clamp-moment sign change (thesis Fig. 7.3 / 4.2).
