@@ -202,3 +202,25 @@ def test_release_outcome(alpha_deg, factor, expected):
     r = release_in_sleeve(factor * p_tr, math.radians(alpha_deg), 0.04, backend="chain", sleeve="rollers",
                           timestep=5e-4, n_elements=80)
     assert r.outcome == expected
+
+
+@pytest.mark.slow
+def test_release_impact_dissipation():
+    """Energy lost in an ejection beyond the tip damper's work (scripts/roller_dissipation.py).
+
+    p = 4.5, a = 30 deg, zeta = 0.04, 40 segments over l0, dt = 0.5 ms. Measured: the rollers lose
+    5.1 times the damper's work (the kinks of the chain striking the rollers), the ideal sleeve 2.5
+    (time discretisation at its exit); with a 2 ms contact time constant the rollers lose 10.
+    """
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "scripts" / "roller_dissipation.py"
+    spec = importlib.util.spec_from_file_location("roller_dissipation", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    kw = dict(n_elements=40, timestep=5e-4, zeta=0.04)
+    rollers = mod.release_energy(4.5, 30.0, sleeve="rollers", **kw)
+    ideal = mod.release_energy(4.5, 30.0, sleeve="ideal", **kw)
+    assert rollers["outcome"] == ideal["outcome"] == "ejection"
+    assert 0.0 < ideal["extra_over_damper"] < rollers["extra_over_damper"] < 7.0
