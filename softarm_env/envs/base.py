@@ -76,6 +76,17 @@ def _render_modes():
 RENDER_MODES = _render_modes()
 
 
+_BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+# one slice of the counters holds the three
+assert int(mujoco.mjtWarning.mjWARN_BADQVEL) == _BADQPOS + 1 and _BADQACC == _BADQPOS + 2
+
+
+def _np_hypot(x, y):
+    """The -v0 distance: numpy's hypot, whose last bit may differ from math.hypot's."""
+    return float(np.hypot(x, y))
+
+
 def _arm_xml_path() -> str:
     """An existing path for MujocoEnv's model_path check (the model itself comes from MjSpec)."""
     try:
@@ -238,10 +249,14 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             check_int("camera_id", camera_id, -1, m.ncam - 1)
             camera_name = None  # camera_id wins over the default camera_name (Gymnasium refuses both)
         self._sync = value["synchronous_observation"]
-        # The elastica features of the -v1 configuration come from tables with stated error
-        # bounds; without synchronous observations (the -v0 configuration) they stay the exact
-        # solves the -v0 rollouts were recorded with.
-        self._tabulated = self._sync
+        # -v0 numerics, kept bit for bit where _fast_features is False (the -v0 configuration,
+        # whose rollouts were recorded): exact elastica solves and numpy scalar arithmetic. The
+        # -v1 configuration computes the same features with cheaper code of the same accuracy:
+        # elastica tables with stated error bounds, math.hypot / math.exp (they may round the
+        # last bit differently from numpy's), and the divergence test on MuJoCo's counters alone.
+        self._fast_features = self._sync
+        self._sync_channel = None
+        self._hypot = math.hypot if self._fast_features else _np_hypot
         if render_mode == "human":
             problem = display_problem()
             if problem is not None:
@@ -273,6 +288,9 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             visual_options=value["visual_options"],
         )
         self.metadata = {"render_modes": list(RENDER_MODES), "render_fps": int(np.round(1.0 / self.dt))}
+        # A live view of the bad qpos, qvel and qacc counters (``data.warning`` builds new
+        # wrapper objects on every access).
+        self._bad_counts = self.data.warning.number[_BADQPOS : _BADQACC + 1]
 
     # --- MujocoEnv hooks -------------------------------------------------------------------------
     def _initialize_simulation(self):
@@ -327,12 +345,20 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         return tuple(out)
 
     def _diverged(self):
-        """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings (``ArmModel.is_unstable``).
+        """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings.
 
         MuJoCo resets the state itself after those warnings, so the counters are what is left to
-        see; ``is_unstable`` reads them and the sums of qpos and qvel through views cached once
-        (``d.warning[...]`` builds new wrapper objects on every access, ~20 us per step).
+        see. The -v0 configuration asks ``ArmModel.is_unstable``, which also sums qpos and qvel.
+        Those sums cannot find anything the counters miss after ``step``: every ``mj_step`` rejects
+        (warns and resets) a NaN, inf or huge (> 1e10) qpos, qvel or qacc before it integrates,
+        so the state it integrates is finite and bounded and so is the next one; a state
+        corrupted between steps is rejected by the first ``mj_step`` of the next. The -v1
+        configuration therefore reads only the counters (one list conversion: a numpy reduction
+        after the physics costs tens of microseconds with cold caches).
         """
+        if self._fast_features:
+            c = self._bad_counts.tolist()
+            return bool(c[0] or c[1] or c[2])
         return self.arm.is_unstable()
 
     def _advance(self, n):
@@ -358,7 +384,9 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """
         m, d = self.model, self.data
         arm = self.arm
-        channel = getattr(arm, "_has_channel", False) and getattr(arm, "_sleeve", None) is None
+        channel = self._sync_channel
+        if channel is None:  # fixed by the build: looked up once
+            channel = self._sync_channel = getattr(arm, "_has_channel", False) and getattr(arm, "_sleeve", None) is None
         if channel:
             xpos = d.xpos.copy()
         mujoco.mj_kinematics(m, d)

@@ -378,7 +378,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
         """Everything the observation, reward and info of a step read from the simulation, read once.
 
         Positions as Python floats for the arithmetic (the same IEEE operations as on the numpy
-        scalars they come from); the landing prediction stays a numpy float64 as it always was.
+        scalars they come from); the landing prediction of the -v0 configuration stays a numpy
+        float64 as it always was.
         """
         arm = self.arm
         self._tip = tip = arm.tip_position()
@@ -388,7 +389,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._alpha = alpha = arm.clamp_angle()
         ell = self._ell
         self._pred = self._table.predict(alpha, (x / ell, y / ell), prefer=self._pred[2])
-        self._land_pred = np.float64(ballistic_landing(x, y, vx, vy, self._ground_y, self._g))
+        land = ballistic_landing(x, y, vx, vy, self._ground_y, self._g)
+        self._land_pred = land if self._fast_features else np.float64(land)
         self._clamp_vel = arm.clamp_velocity()
         self._clamp_mom = arm.clamp_moment()
 
@@ -484,7 +486,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         py = self._pred[1] * ell
         pred = np.array([px, py])
         x, y = self._xy
-        err = float(np.hypot(x - px, y - py))  # np.hypot, as before: math.hypot may round differently
+        err = self._hypot(x - px, y - py)
         tip = self._tip
         return {
             "tip_position": tip,

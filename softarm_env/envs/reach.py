@@ -392,6 +392,7 @@ class SoftArmReachEnv(SoftArmEnv):
         tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
         self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 3)
         self._tip_base_damping = m.dof_damping[self._tip_dofs].copy()
+        self._tip_base_damping_floats = tuple(self._tip_base_damping.tolist())
         self._dof_damping = m.dof_damping  # one view (an MjModel attribute builds a new array on each access)
         self._tip_mass = tip_mass
         self._alpha_s = SnapAngleTable(min(self.load_ratio_at(l_max), 25.0))
@@ -425,7 +426,7 @@ class SoftArmReachEnv(SoftArmEnv):
             kwargs=kwargs,
         )
         self._dt = self.dt  # fixed: model timestep x frame_skip (MujocoEnv computes it on each access)
-        self._predict = branch_prediction_tabulated if self._tabulated else branch_prediction
+        self._predict = branch_prediction_tabulated if self._fast_features else branch_prediction
 
     # ------------------------------------------------------------------------------------------
     def load_ratio_at(self, length):
@@ -589,7 +590,9 @@ class SoftArmReachEnv(SoftArmEnv):
         # Tip damper c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at 0.05 l_max.
         ell_d = max(ell, 0.05 * l_max)
         c = 2.0 * self._zeta * math.sqrt(3.0 * self._tip_mass * self._bending / ell_d**3)
-        self._dof_damping[self._tip_dofs] = self._tip_base_damping + c  # (view cached: MjModel attributes build a new array)
+        b0, b1, b2 = self._tip_base_damping_floats
+        # the same float64 sums as the array expression, without a ufunc call
+        self._dof_damping[self._tip_dofs] = (b0 + c, b1 + c, b2 + c)  # (view cached: MjModel attributes build a new array)
 
     def _update_features(self):
         """Everything the observation, reward and info of a step read from the simulation, read once
@@ -613,16 +616,16 @@ class SoftArmReachEnv(SoftArmEnv):
         self._pred = np.array([px, py])
         self._branch = k
         tx, ty = self._txy
-        # np.hypot as before (math.hypot may round differently)
-        self._dist = float(np.hypot(x - tx, y - ty))
-        self._speed = float(np.hypot(vx, vy))
-        self._verr = float(np.hypot(x - px, y - py)) / ell
+        hypot = self._hypot
+        self._dist = hypot(x - tx, y - ty)
+        self._speed = hypot(vx, vy)
+        self._verr = hypot(x - px, y - py) / ell
         self._length_offset = (self._opt[1] - ell) / self._opt[1]  # (l* - l) / l*
         self._length_error = abs(self._length_offset)  # |l - l*| / l*, bit for bit
 
     def _potential(self):
         (px, py), (tx, ty) = self._pxy, self._txy
-        return -float(np.hypot(px - tx, py - ty)) / self._ell_ref
+        return -self._hypot(px - tx, py - ty) / self._ell_ref
 
     def _proximity(self):
         return math.exp(-self._dist / self._prox_scale - self._speed / self._prox_speed)

@@ -90,7 +90,7 @@ class _ExpSpline:
         self._c = spline.c.T.tolist()  # per interval: c[0..3], highest power first
         self._last = len(self._x) - 2
 
-    def __call__(self, a):
+    def _log_value(self, a):
         a = min(max(a, self.lo), self.hi)
         i = min(max(bisect.bisect_right(self._x, a) - 1, 0), self._last)
         s = a - self._x[i]
@@ -100,7 +100,14 @@ class _ExpSpline:
         for k in range(3, -1, -1):
             res = res + c[k] * z
             z *= s
-        return float(np.exp(res))
+        return res
+
+    def __call__(self, a):
+        return float(np.exp(self._log_value(a)))
+
+    def fast(self, a):
+        """The same with math.exp (its last bit may differ from np.exp's; no numpy call)."""
+        return math.exp(self._log_value(a))
 
 
 def _exact_equilibrium_load(a):
@@ -285,7 +292,8 @@ class SoftArmSleeveEnv(SoftArmEnv):
             },
             kwargs=kwargs,
         )
-        if self._tabulated:
+        if self._fast_features:
+            self._p_tr = getattr(self._p_tr, "fast", self._p_tr)
             self._predict = branch_prediction_tabulated
             self._equilibrium_load = equilibrium_load_table()
         else:
@@ -354,7 +362,7 @@ class SoftArmSleeveEnv(SoftArmEnv):
         px *= ell
         py *= ell
         self._pred = np.array([px, py])
-        self._verr = float(np.hypot(x - px, y - py)) / ell  # np.hypot as before (math.hypot may round differently)
+        self._verr = self._hypot(x - px, y - py) / ell
 
     def _observe(self):
         a = self._alpha
