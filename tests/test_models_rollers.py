@@ -17,6 +17,7 @@ of one segment, back and forth.
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -104,8 +105,6 @@ def test_rollers_geometry_and_contact_filter():
     prm = ArmParams.from_p(2.0)
     arm = ArmModel(prm, backend="chain", slide="free", sleeve="rollers", timestep=1e-3, n_elements=10)
     m = arm.model
-    import mujoco
-
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(m.ngeom)]
     rollers = [g for g, n in enumerate(names) if n.startswith("roller_")]
     assert len(rollers) == 66
@@ -132,8 +131,6 @@ def test_rollers_geometry_and_contact_filter():
 
 def test_feed_force_is_the_force_applied_by_the_discrete_integrator():
     """Under integrator="discrete" the servo acts at the end-of-step state; actuator_force is the start-of-step law."""
-    import mujoco
-
     xml = """<mujoco><option timestep="0.01" integrator="discrete" gravity="0 0 0"/><worldbody><body>
       <joint name="s" type="slide" axis="1 0 0"/><geom type="sphere" size="0.1" mass="2"/></body></worldbody>
       <actuator><general joint="s" gainprm="50" biasprm="0 -50 -8" biastype="affine"/></actuator></mujoco>"""
