@@ -374,12 +374,24 @@ class BranchSurface:
 
     @staticmethod
     def _interp(tx, ty, i, wr, j, wc):
-        x = y = 0.0
+        # unrolled (this runs inside env.step): the sums in the order of a loop over the 4 rows
         c0, c1, c2, c3 = wc
-        for k in range(4):
-            rx, ry, w = tx[i + k], ty[i + k], wr[k]
-            x += w * (c0 * rx[j] + c1 * rx[j + 1] + c2 * rx[j + 2] + c3 * rx[j + 3])
-            y += w * (c0 * ry[j] + c1 * ry[j + 1] + c2 * ry[j + 2] + c3 * ry[j + 3])
+        w0, w1, w2, w3 = wr
+        j1, j2, j3 = j + 1, j + 2, j + 3
+        a, b, c, d = tx[i], tx[i + 1], tx[i + 2], tx[i + 3]
+        x = (
+            w0 * (c0 * a[j] + c1 * a[j1] + c2 * a[j2] + c3 * a[j3])
+            + w1 * (c0 * b[j] + c1 * b[j1] + c2 * b[j2] + c3 * b[j3])
+            + w2 * (c0 * c[j] + c1 * c[j1] + c2 * c[j2] + c3 * c[j3])
+            + w3 * (c0 * d[j] + c1 * d[j1] + c2 * d[j2] + c3 * d[j3])
+        )
+        a, b, c, d = ty[i], ty[i + 1], ty[i + 2], ty[i + 3]
+        y = (
+            w0 * (c0 * a[j] + c1 * a[j1] + c2 * a[j2] + c3 * a[j3])
+            + w1 * (c0 * b[j] + c1 * b[j1] + c2 * b[j2] + c3 * b[j3])
+            + w2 * (c0 * c[j] + c1 * c[j1] + c2 * c[j2] + c3 * c[j3])
+            + w3 * (c0 * d[j] + c1 * d[j1] + c2 * d[j2] + c3 * d[j3])
+        )
         return x, y
 
     def tip(self, load_ratio, alpha):
@@ -461,8 +473,20 @@ def branch_prediction_tabulated(load_ratio, alpha, tip_xy_over_l=None, prefer=No
     if r <= 1.0:
         x, y = surface.tip(r, a)
         return x, y, 0
+    a_pref = t_pref = None
+    if tip_xy_over_l is not None and prefer is not None:
+        # The preferred branch first, as _select_branch does (the common case inside step), and
+        # kept for it when it is not accepted.
+        a_pref = a - TWO_PI * prefer
+        t_pref = surface.tip(r, a_pref) if abs(a_pref) < TWO_PI else None
+        if t_pref is not None:
+            x, y = t_pref
+            if (x - float(tip_xy_over_l[0])) ** 2 + (y - float(tip_xy_over_l[1])) ** 2 < accept * accept:
+                return x, y, prefer
 
     def primary(ak):
+        if ak == a_pref:
+            return t_pref
         if abs(ak) >= TWO_PI:  # alpha_s < 2 pi: no branch this far
             return None
         return surface.tip(r, ak)
