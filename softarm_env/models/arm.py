@@ -301,13 +301,22 @@ class ArmModel:
             return
         step = mujoco.mj_step
         if self._sleeve is not None:
-            damper = self._tip_ratio > 0.0
             update = self._sleeve.update
-            for _ in range(n):
-                if damper:
-                    self._update_tip_damper(self._qpos[self._slide_qadr])
-                update()
-                step(m, d)
+            if self._tip_ratio > 0.0:
+                # c(l) = c1 / max(l, h)^(3/2) of eq. (12.3) written into the tip dofs directly: the
+                # per-physics-step Python is the cost of this sleeve beside mj_step.
+                qpos, ia, h, damping = self._qpos, self._slide_qadr, self.element_length, self._dof_damping
+                a, base = self._tip_dadr, self._tip_base_damping
+                c1 = self.params.tip_damper(1.0)
+                for _ in range(n):
+                    c = base + c1 / max(float(qpos[ia]), h) ** 1.5
+                    damping[a] = damping[a + 1] = damping[a + 2] = c
+                    update()
+                    step(m, d)
+            else:
+                for _ in range(n):
+                    update()
+                    step(m, d)
             return
         if not self._has_channel:
             if self._tip_ratio > 0.0:
@@ -530,13 +539,16 @@ class ArmModel:
         self.params = self.params.replace(damping=dataclasses.replace(self.params.damping, tip_ratio=float(zeta)))
         self._update_tip_damper(self.outer_length())
 
-    def set_tip_mass(self, mass):
+    def set_tip_mass(self, mass, *, keep_constants=False):
         """Change the tip mass [kg] (> 0) in place, without recompiling (domain randomisation).
 
         Scales the tip body's mass and inertia, and updates everything derived from the mass: the
         params (load, load ratio, p), the mass-proportional tip damping A m, the tip damper c of
         eq. (12.3) and the mass used for the configurational force. The servo gains keep the values
-        chosen at build time.
+        chosen at build time. The model constants that depend on the masses (``mj_setConst``: the
+        bodies' and dofs' invweight0, which set the constraint softness, and stat.meaninertia) are
+        recomputed, unless ``keep_constants`` (legacy: how the frozen -v0 environments were
+        recorded, with the constants of the build-time mass).
         """
         if not (isinstance(mass, (int, float)) and math.isfinite(mass) and mass > 0):
             raise ValueError(f"mass must be a finite number > 0 [kg], got {mass!r}")
@@ -544,7 +556,8 @@ class ArmModel:
         old = float(m.body_mass[self._tip_body])
         m.body_mass[self._tip_body] = float(mass)
         m.body_inertia[self._tip_body] *= float(mass) / old
-        mujoco.mj_setConst(m, self.data)
+        if not keep_constants:
+            mujoco.mj_setConst(m, self.data)
         self.params = self.params.replace(tip_mass=float(mass))
         self._tip_mass = float(mass)
         self._tip_base_damping = self.layout["rayleigh_mass"] * float(mass)
@@ -670,6 +683,32 @@ class ArmModel:
         """Largest |z| [m] of the rod vertices and the tip mass (0 for planar motion)."""
         z = self.data.xpos[self._rod_bodies, 2]
         return float(max(np.abs(z).max(), abs(self.data.xpos[self._tip_body, 2])))
+
+    def refresh_readings(self):
+        """Evaluate the readings at the state the last ``mj_step`` left (synchronous observations).
+
+        ``mj_step`` computes positions, sensors and constraint forces at the state before its
+        integration and then advances qpos and qvel; this recomputes the kinematics and the position
+        and velocity sensors (tip position and velocity) from the final qpos and qvel. The servo
+        forces are read from the servo law at the final state already. Legacy (the -v0 flex feed
+        channel): its configurational force is a reading, evaluated before the last physics step; it
+        is evaluated again here, and ``xpos`` is put back afterwards, because that channel reads
+        the rod end from ``xpos`` before the next physics step, so the dynamics stay those of a
+        model whose readings are not refreshed.
+        """
+        m, d = self.model, self.data
+        channel = self._has_channel
+        if channel:
+            xpos = d.xpos.copy()
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_sensorPos(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_sensorVel(m, d)
+        if channel:
+            if self.slide_mode == "feed":
+                self._update_exit_force()
+            d.xpos[:] = xpos
 
     def is_unstable(self):
         """True if MuJoCo flagged a bad qpos, qvel or qacc (it then resets the state) or the state is non-finite.
