@@ -221,3 +221,74 @@ def test_release_impact_dissipation():
     ideal = mod.release_energy(4.5, 30.0, sleeve="ideal", **kw)
     assert rollers["outcome"] == ideal["outcome"] == "ejection"
     assert 0.0 < ideal["extra_over_damper"] < rollers["extra_over_damper"] < 7.0
+
+
+# --------------------------------------------------------------------------------------------------
+# The ideal sleeve against the device (the ideal sleeve's exit force is a constitutive law; the
+# rollers are the mechanics it stands for)
+
+
+def _ideal_feed_at(p, alpha):
+    from softarm_env.experiments.sleeve import hold_in_sleeve
+
+    return hold_in_sleeve(p, alpha, backend="chain", sleeve="ideal", n_elements=40).feed_force
+
+
+def _check_ideal_against_rollers(res, p, alpha_deg):
+    """The ideal sleeve held at the rollers' exit direction a + d gives the rollers' feed force, 1 % of P."""
+    ell0 = res["arm"].params.length
+    p_mean = float(np.mean(p * (res["l"] / ell0) ** 2))
+    ideal = _ideal_feed_at(p_mean, math.radians(alpha_deg) + float(res["tilt"].mean()))
+    assert float(res["feed"].mean()) == pytest.approx(ideal, abs=0.01)
+
+
+def test_ideal_sleeve_feed_force_matches_the_rollers_short():
+    res = _sweep(2.0, 45.0, n_elements=40, timestep=1e-3, settle_s=2.5, sweep_s=1.5)
+    _check_ideal_against_rollers(res, 2.0, 45.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("p, alpha_deg", [(2.0, 45.0), (1.0, 30.0), (3.0, 20.0)])
+def test_ideal_sleeve_feed_force_matches_the_rollers(p, alpha_deg):
+    res = _sweep(p, alpha_deg, n_elements=80, timestep=1e-3, settle_s=2.5, sweep_s=2.0)
+    _check_ideal_against_rollers(res, p, alpha_deg)
+
+
+def _first_turn(ell):
+    """Index of the first turning point of ell(t) (the last sample if it never turns)."""
+    s = np.sign(np.diff(ell))
+    turns = np.nonzero(s[1:] != s[:-1])[0]
+    return int(turns[0] + 1) if len(turns) else len(ell) - 1
+
+
+def _release_pair(p, alpha, tau_max=60.0):
+    from softarm_env.experiments.sleeve import release_in_sleeve
+
+    kw = dict(backend="chain", n_elements=80, timestep=5e-4, sample_every=4, tau_max=tau_max)
+    return (release_in_sleeve(p, alpha, 0.04, sleeve="rollers", **kw),
+            release_in_sleeve(p, alpha, 0.04, sleeve="ideal", **kw))
+
+
+def _check_release_curves(rollers, ideal):
+    """lambda(tau) of the ideal sleeve within 5 % of l0 of the rollers' up to their first turning point."""
+    k = _first_turn(rollers.ell)
+    lam = np.interp(rollers.tau[: k + 1], ideal.tau, ideal.ell)
+    assert np.abs(lam - rollers.ell[: k + 1]).max() < 0.05
+
+
+def test_ideal_sleeve_release_follows_the_rollers_short():
+    """alpha = 30 deg, p = 1.5 p_tr, up to the first turning point (tau ~ 1.3; measured 0.006 l0)."""
+    rollers, ideal = _release_pair(1.5 * 3.739, math.radians(30.0), tau_max=2.0)
+    _check_release_curves(rollers, ideal)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha_deg", [15.0, 30.0, 45.0, 60.0])
+@pytest.mark.parametrize("factor", [0.5, 1.5])
+def test_ideal_sleeve_release_matches_the_rollers(alpha_deg, factor):
+    """Same outcome, and lambda(tau) within 5 % of l0 up to the first turning point (80 segments;
+    measured 0.040, 0.036 l0 for the injections at 30, 45 deg; 40 segments give 0.11 at 30 deg)."""
+    p_tr = {15.0: 9.865, 30.0: 3.739, 45.0: 1.840, 60.0: 0.9458}[alpha_deg]
+    rollers, ideal = _release_pair(factor * p_tr, math.radians(alpha_deg))
+    assert rollers.outcome == ideal.outcome
+    _check_release_curves(rollers, ideal)
