@@ -39,10 +39,15 @@ from ..models import ArmParams  # noqa: E402
 
 __all__ = ["run_verify"]
 
-#: Sleeves whose simulated transition loads mark Fig. 13.3, with their marker, and the settings of
-#: their search (the scan brackets the thesis range of p_tr at 15-60 deg).
-SIMULATED_SLEEVES = (("ideal", "D"),)
-SLEEVE_SETTINGS = {"ideal": dict(p_range=(0.5, 20.0), n_scan=12, rel_tol=0.02)}
+#: Sleeves whose simulated transition loads mark Fig. 13.3, with their marker and the settings of
+#: their search. The ideal sleeve scans the thesis range of p_tr at 15-60 deg; the roller device
+#: (80 segments at 0.5 ms, ~10 s a release) scans +-30 % around the ideal sleeve's simulated value.
+SIMULATED_SLEEVES = (("ideal", "D"), ("rollers", "s"))
+SLEEVE_SETTINGS = {
+    "ideal": dict(p_range=(0.5, 20.0), n_scan=12, rel_tol=0.02),
+    "rollers": dict(n_scan=3, rel_tol=0.03, n_elements=80, timestep=5e-4),
+}
+ROLLER_BRACKET = (0.7, 1.3)
 
 # Published transition loads (thesis ch. 13, DESIGN.md), used when the analytical module is absent.
 P_TR_PUBLISHED = {15: 9.87, 30: 3.74, 45: 1.84, 60: 0.946}
@@ -187,12 +192,17 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         for sleeve_kind, marker in SIMULATED_SLEEVES:
             sim_tr = {}
             for a_deg in release_alphas:
-                sim_tr[a_deg] = simulated_transition_load(math.radians(a_deg), sleeve=sleeve_kind, **SLEEVE_SETTINGS[sleeve_kind])
+                settings = dict(SLEEVE_SETTINGS[sleeve_kind])
+                if sleeve_kind == "rollers":
+                    settings["p_range"] = tuple(f * ideal_tr[a_deg] for f in ROLLER_BRACKET)
+                sim_tr[a_deg] = simulated_transition_load(math.radians(a_deg), sleeve=sleeve_kind, **settings)
                 row(f"simulated p_tr ({sleeve_kind} sleeve)", f"alpha={a_deg} deg", f"{sim_tr[a_deg]:.4g}",
                     f"{p_tr_curve[a_deg]:.4g}", abs(sim_tr[a_deg] / p_tr_curve[a_deg] - 1.0), 0.05)
                 bar.update()
             ax.plot(list(sim_tr), list(sim_tr.values()), marker, color="k", mfc="none", ms=9,
                     label=f"MuJoCo: simulated $p_{{tr}}$, {sleeve_kind} sleeve")
+            if sleeve_kind == "ideal":
+                ideal_tr = sim_tr
     ax.plot([], [], "o", color="C0", label="MuJoCo: injection")
     ax.plot([], [], "x", color="C3", label="MuJoCo: ejection")
     ax.set_yscale("log")
