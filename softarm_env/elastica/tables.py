@@ -8,6 +8,10 @@ Pure numpy (never imports mujoco or gymnasium), built on the exact fast path of
   only for the branches that can be the nearest (:class:`BranchTipGrid` rules the others out);
 * :class:`BranchTable` / :func:`branch_table`: the same prediction tabulated per load ratio
   (~1 us, error < 1e-5 l), where the load ratio is fixed during an episode (Catapult);
+* :class:`BranchSurface` / :func:`branch_prediction_tabulated`: the same prediction tabulated
+  over (P/Pcr, alpha) (a few us, error < 2e-5 l), where the load ratio changes within an
+  episode (Reach, Sleeve: their -v1 configuration);
+* :class:`EquilibriumLoadTable`: the sleeve's p_eq(alpha) (error < 1e-7);
 * :class:`SnapAngleTable`: alpha_s(P/Pcr) inside step;
 * :func:`ballistic_landing`: where a released point mass meets the ground.
 """
@@ -36,6 +40,11 @@ __all__ = [
     "branch_table",
     "BranchTipGrid",
     "branch_tip_grid",
+    "BranchSurface",
+    "branch_surface",
+    "branch_prediction_tabulated",
+    "EquilibriumLoadTable",
+    "equilibrium_load_table",
 ]
 
 

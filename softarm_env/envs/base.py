@@ -14,6 +14,10 @@ What lives here, and why it is common:
   (the tip position and velocity) at the state *before* its integration, so after ``step`` they
   lag the joint positions by one physics step. With the option on, the kinematics and the
   position and velocity sensors are evaluated again at the final state before anything is read.
+  The option also selects the -v1 feature code (``_fast_features``): the elastica features from
+  tables with stated error bounds instead of exact solves, math instead of numpy scalar
+  functions, and the divergence test on MuJoCo's counters alone; without it every feature is
+  computed as the -v0 rollouts were recorded, bit for bit.
 * Input checks: every constructor argument is validated (``ValueError`` naming it, from
   :mod:`softarm_env.envs.validation`); a NaN/inf action raises ``ValueError``; the keys of
   ``reset(options=...)`` are checked by each environment.

@@ -116,7 +116,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 9     | length_rate    | dl/dt / `max_feed_speed`                                           | -    |
     | 10-11 | target         | target (x, y) / L                                                  | -    |
     | 12-13 | target_error   | (target - tip) / L                                                 | -    |
-    | 14-15 | elastica_tip   | quasi-static tip of the elastica at (alpha, l), on the branch the rod is on, / L | - |
+    | 14-15 | elastica_tip   | quasi-static tip of the elastica at (alpha, l), on the branch the rod is on, / L (with `synchronous_observation`: tabulated, error < 2e-5 l) | - |
     | 16-17 | elastica_error | (target - elastica tip) / L                                        | -    |
     | 18    | snap_margin    | (alpha_s(l) - abs(alpha)) / pi, clipped to [-2, 2] (2 if P <= Pcr) | -    |
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |

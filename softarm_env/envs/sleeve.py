@@ -149,10 +149,10 @@ class SoftArmSleeveEnv(SoftArmEnv):
     | 8-9   | tip_velocity    | tip velocity / sqrt(g l0)                                | -    |
     | 10    | load            | p(l) = m g l^2 / B, the load of the current outer length | -    |
     | 11    | release_load    | p = m g l0^2 / B of the episode                          | -    |
-    | 12    | p_eq            | quasi-static equilibrium load p_eq(alpha) (0 for alpha outside [0, pi/2]) | - |
+    | 12    | p_eq            | quasi-static equilibrium load p_eq(alpha) (0 for alpha outside [0, pi/2]; with `synchronous_observation`: tabulated, error < 1e-7) | - |
     | 13    | p_tr            | transition load p_tr(alpha) (alpha clipped to `alpha_range`) | - |
     | 14    | p_minus_p_eq    | p(l) - p_eq(alpha): distance to the sleeve equilibrium   | -    |
-    | 15    | elastica_error  | distance / l between the simulated tip and the clamped elastica at (l, alpha) | - |
+    | 15    | elastica_error  | distance / l between the simulated tip and the clamped elastica at (l, alpha) (with `synchronous_observation`: its tip tabulated, error < 2e-5 l) | - |
 
     ## Rewards
     reward = reward_hold + reward_length + reward_ctrl + reward_termination (all in `info`; their
