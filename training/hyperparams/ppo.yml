@@ -1,7 +1,7 @@
 # PPO hyperparameters, keyed by env id (rl-baselines3-zoo layout): one line of why per setting.
 # Start: the zoo's MuJoCo PPO (GAE 0.95, clip 0.2, 10 epochs, lr 3e-4).
 
-SoftArmCatapult-v0:
+SoftArmCatapult-v0: &catapult
   n_timesteps: 3000000  # an upper bound: runs are cut by --max-minutes or --timesteps
   n_envs: 4  # four envs in one process (--vec-env dummy on the shared cores)
   policy: MlpPolicy  # flat observation vector
@@ -19,7 +19,7 @@ SoftArmCatapult-v0:
   eval_freq: 40000  # ~75 evaluations over the budget
   eval_episodes: 10  # enough to rank checkpoints
 
-SoftArmReach-v0:
+SoftArmReach-v0: &reach
   n_timesteps: 500000  # untuned budget
   n_envs: 2  # one env per core
   policy: MlpPolicy  # flat observation vector
@@ -34,7 +34,7 @@ SoftArmReach-v0:
   ent_coef: 0.0  # zoo default
   policy_kwargs: {net_arch: [64, 64]}  # zoo default
 
-SoftArmSleeve-v0:
+SoftArmSleeve-v0: &sleeve
   n_timesteps: 300000  # untuned budget
   n_envs: 2  # one env per core
   policy: MlpPolicy  # flat observation vector
@@ -48,3 +48,8 @@ SoftArmSleeve-v0:
   clip_range: 0.2  # zoo default
   ent_coef: 0.0  # zoo default
   policy_kwargs: {net_arch: [64, 64]}  # zoo default
+
+# The -v1 ids: the same settings; their registered defaults already are the task settings above.
+SoftArmCatapult-v1: *catapult
+SoftArmReach-v1: *reach
+SoftArmSleeve-v1: *sleeve

@@ -3,7 +3,7 @@
 # constructor arguments. Start: the zoo's MuJoCo SAC (lr 3e-4, batch 256, tau 0.005); the runs
 # behind each change are in training/RESULTS.md.
 
-SoftArmCatapult-v0:
+SoftArmCatapult-v0: &catapult
   n_timesteps: 1000000  # an upper bound: runs are cut by --max-minutes or --timesteps
   policy: MlpPolicy  # flat observation vector
   # exploring starts (winding up to 1.2 alpha_s: some starts mid-snap) and the flight inside the release step (the landing reward right at the release decision)
@@ -23,7 +23,7 @@ SoftArmCatapult-v0:
   eval_freq: 10000  # ~10 evaluations per 100k steps
   eval_episodes: 10  # enough to rank checkpoints, a few % of the run's time
 
-SoftArmReach-v0:
+SoftArmReach-v0: &reach
   n_timesteps: 1000000  # an upper bound: runs are cut by --max-minutes or --timesteps
   policy: MlpPolicy  # flat observation vector
   env_kwargs:
@@ -48,7 +48,7 @@ SoftArmReach-v0:
   eval_freq: 10000  # ~10 evaluations per 100k steps
   eval_episodes: 10  # 200-step episodes: 10 keep the evaluations at a few % of the run's time
 
-SoftArmSleeve-v0:
+SoftArmSleeve-v0: &sleeve
   n_timesteps: 100000  # the first run held 93 % of 100 held-out episodes at this budget (not tuned)
   policy: MlpPolicy  # flat observation vector
   n_steps: 3  # as for Reach
@@ -64,3 +64,10 @@ SoftArmSleeve-v0:
   policy_kwargs: {net_arch: [128, 128]}  # half the zoo's width, as for Reach
   eval_freq: 10000  # ~10 evaluations per run
   eval_episodes: 10  # enough to rank checkpoints
+
+# The -v1 ids: the same settings; their registered defaults already are the task settings above.
+SoftArmCatapult-v1: *catapult
+SoftArmReach-v1:
+  <<: *reach
+  env_kwargs: {}  # the registered -v1 defaults are the task the -v0 agent was trained on
+SoftArmSleeve-v1: *sleeve

@@ -1,7 +1,7 @@
 # TD3 hyperparameters, keyed by env id (rl-baselines3-zoo layout): one line of why per setting.
 # Start: the zoo's MuJoCo TD3 (lr 1e-3, batch 256, Gaussian exploration noise 0.1).
 
-SoftArmCatapult-v0:
+SoftArmCatapult-v0: &catapult
   n_timesteps: 150000  # untuned budget
   policy: MlpPolicy  # flat observation vector
   normalize: {norm_obs: true, norm_reward: false}  # observations of different scales
@@ -17,7 +17,7 @@ SoftArmCatapult-v0:
   noise_std: 0.2  # wider than the zoo's: the release is a threshold on action[1], and more noise explores release timings
   policy_kwargs: {net_arch: [128, 128]}  # half the zoo's width, as in sac.yml
 
-SoftArmReach-v0:
+SoftArmReach-v0: &reach
   n_timesteps: 200000  # untuned budget
   policy: MlpPolicy  # flat observation vector
   normalize: {norm_obs: true, norm_reward: false}  # observations of different scales
@@ -33,7 +33,7 @@ SoftArmReach-v0:
   noise_std: 0.1  # zoo default
   policy_kwargs: {net_arch: [128, 128]}  # half the zoo's width, as in sac.yml
 
-SoftArmSleeve-v0:
+SoftArmSleeve-v0: &sleeve
   n_timesteps: 100000  # untuned budget
   policy: MlpPolicy  # flat observation vector
   normalize: {norm_obs: true, norm_reward: false}  # observations of different scales
@@ -48,3 +48,8 @@ SoftArmSleeve-v0:
   noise_type: normal  # zoo default
   noise_std: 0.1  # zoo default
   policy_kwargs: {net_arch: [128, 128]}  # half the zoo's width, as in sac.yml
+
+# The -v1 ids: the same settings; their registered defaults already are the task settings above.
+SoftArmCatapult-v1: *catapult
+SoftArmReach-v1: *reach
+SoftArmSleeve-v1: *sleeve
