@@ -343,9 +343,12 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             vals = a.tolist()
         out = []
         for v in vals:
-            if not math.isfinite(v):
+            if -1.0 <= v <= 1.0:  # the common case first (False for NaN)
+                out.append(v)
+            elif math.isfinite(v):
+                out.append(-1.0 if v < -1.0 else 1.0)
+            else:
                 raise ValueError(f"action must be finite (no NaN or inf), got {np.asarray(action, dtype=np.float64)!r}")
-            out.append(-1.0 if v < -1.0 else (1.0 if v > 1.0 else v))
         return tuple(out)
 
     def _diverged(self):
