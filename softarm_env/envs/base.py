@@ -81,9 +81,8 @@ RENDER_MODES = _render_modes()
 
 
 _BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+_BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
-# one slice of the counters holds the three
-assert int(mujoco.mjtWarning.mjWARN_BADQVEL) == _BADQPOS + 1 and _BADQACC == _BADQPOS + 2
 
 
 def _np_hypot(x, y):
@@ -292,9 +291,9 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             visual_options=value["visual_options"],
         )
         self.metadata = {"render_modes": list(RENDER_MODES), "render_fps": int(np.round(1.0 / self.dt))}
-        # A live view of the bad qpos, qvel and qacc counters (``data.warning`` builds new
-        # wrapper objects on every access).
-        self._bad_counts = self.data.warning.number[_BADQPOS : _BADQACC + 1]
+        # A live view of MuJoCo's warning counters (``data.warning`` builds new wrapper objects
+        # on every access).
+        self._warning_counts = self.data.warning.number
 
     # --- MujocoEnv hooks -------------------------------------------------------------------------
     def _initialize_simulation(self):
@@ -364,8 +363,8 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         after the physics costs tens of microseconds with cold caches).
         """
         if self._fast_features:
-            c = self._bad_counts.tolist()
-            return bool(c[0] or c[1] or c[2])
+            c = self._warning_counts.tolist()
+            return bool(c[_BADQPOS] or c[_BADQVEL] or c[_BADQACC])
         return self.arm.is_unstable()
 
     def _advance(self, n):
