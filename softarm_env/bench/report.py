@@ -13,7 +13,7 @@ TARGETS = (
     ("env_overhead_ratio", "<=", 1.5, "env.step within 1.5x its raw physics"),
     ("elastica_fraction", "<=", 0.10, "elastica features <= 10 % of a step"),
     ("pyelastica_speedup", ">=", 300.0, "default model >= 300x faster than PyElastica at 1 % accuracy"),
-    ("equal_accuracy_speedup", ">=", 10.0, "chain >= 10x faster than the other rods at 0.5 % of l"),
+    ("equal_accuracy_speedup.chain_over_flex", ">=", 10.0, "chain >= 10x faster than flex at 0.5 % of l"),
     ("async_scaling_2", ">=", 1.6, "async scaling on 2 cores >= 1.6x"),
 )
 #: Env steps/s of a -v1 id over its -v0 twin: 5x for the Catapult (clamp only), 2x with the sleeve.
@@ -24,7 +24,9 @@ def check_targets(result):
     """{key: {"worst": value, "bound": b, "met": bool}} for the targets that were measured."""
     out = {}
     for key, op, bound, text in TARGETS:
-        val = result.get(key)
+        val = result
+        for part in key.split("."):  # a dotted key names an entry of a dict figure
+            val = val.get(part) if isinstance(val, dict) else None
         if isinstance(val, dict):
             if not val:
                 continue
