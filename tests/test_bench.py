@@ -1,7 +1,7 @@
 """`softarm bench --quick` works and writes the binding JSON keys with finite values.
 
 Speed is not asserted (that is what the bench reports); the checks are that every part ran, the
-binding keys are there for every env id and case, and the numbers are finite and physically
+binding keys are there for every -v1 env id (with its -v0 twin) and case, and the numbers are finite and physically
 sane: the tip error falls when elements are added, the rollout reproduces the Python loop.
 """
 
@@ -36,9 +36,15 @@ def quick(tmp_path_factory):
 
 def test_binding_keys_finite(quick):
     _, data = quick
-    for key in ("env_steps_per_s", "env_overhead_ratio", "elastica_fraction"):
-        assert set(data[key]) == set(ENV_IDS), key
+    v1_ids = {e for e in ENV_IDS if e.endswith("-v1")}
+    for key in ("env_steps_per_s", "env_steps_per_s_flex", "env_speedup_over_flex", "env_overhead_ratio",
+                "elastica_fraction"):
+        assert set(data[key]) == v1_ids, key
         assert all(_finite(v) for v in data[key].values()), (key, data[key])
+    assert all(v > 0 for v in data["env_steps_per_s_flex"].values())
+    for env_id, ratio in data["env_speedup_over_flex"].items():
+        assert ratio == pytest.approx(data["env_steps_per_s"][env_id] / data["env_steps_per_s_flex"][env_id], rel=1e-12)
+    assert data["default_backend"] == "chain"
     assert all(v > 0 for v in data["env_steps_per_s"].values())
     assert all(v > 0 for v in data["env_overhead_ratio"].values())
     assert all(0.0 <= v < 1.0 for v in data["elastica_fraction"].values())
@@ -63,6 +69,8 @@ def test_physics_curve(quick):
         assert {"backend", "n_elements", "steps_per_s", "tip_error"} <= set(r)
         assert _finite(r["steps_per_s"]) and r["steps_per_s"] > 0
         assert _finite(r["tip_error"]) and 0 <= r["tip_error"] < 0.2
+    assert {r["backend"] for r in rows} >= {"chain"}
+    assert set(data["equal_accuracy_speedup"]) <= {"chain_over_flex", "chain_over_cable"}
     for backend in {r["backend"] for r in rows}:
         errs = [r["tip_error"] for r in sorted(rows, key=lambda r: r["n_elements"]) if r["backend"] == backend]
         # Quick settling is short, but 5 -> 10 elements still cuts the error (second-order clamp).

@@ -189,20 +189,19 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         label = r"$p_{tr}$ (thesis values)"
     ax.plot(list(p_tr_curve), list(p_tr_curve.values()), "k-", label=label)
     if not fast:
+        simulated = {}  # sleeve -> {alpha_deg: simulated p_tr}
         for sleeve_kind, marker in SIMULATED_SLEEVES:
-            sim_tr = {}
+            sim_tr = simulated[sleeve_kind] = {}
             for a_deg in release_alphas:
                 settings = dict(SLEEVE_SETTINGS[sleeve_kind])
                 if sleeve_kind == "rollers":
-                    settings["p_range"] = tuple(f * ideal_tr[a_deg] for f in ROLLER_BRACKET)
+                    settings["p_range"] = tuple(f * simulated["ideal"][a_deg] for f in ROLLER_BRACKET)
                 sim_tr[a_deg] = simulated_transition_load(math.radians(a_deg), sleeve=sleeve_kind, **settings)
                 row(f"simulated p_tr ({sleeve_kind} sleeve)", f"alpha={a_deg} deg", f"{sim_tr[a_deg]:.4g}",
                     f"{p_tr_curve[a_deg]:.4g}", abs(sim_tr[a_deg] / p_tr_curve[a_deg] - 1.0), 0.05)
                 bar.update()
             ax.plot(list(sim_tr), list(sim_tr.values()), marker, color="k", mfc="none", ms=9,
                     label=f"MuJoCo: simulated $p_{{tr}}$, {sleeve_kind} sleeve")
-            if sleeve_kind == "ideal":
-                ideal_tr = sim_tr
     ax.plot([], [], "o", color="C0", label="MuJoCo: injection")
     ax.plot([], [], "x", color="C3", label="MuJoCo: ejection")
     ax.set_yscale("log")
