@@ -127,7 +127,7 @@ class SoftArmSleeveEnv(SoftArmEnv):
     l0 by tilting the sleeve, neither injected nor ejected.
 
     Frames: x horizontal, y up, origin at the sleeve exit; alpha from the upward vertical,
-    clockwise towards +x (alpha = pi - clamp angle, DESIGN.md).
+    clockwise towards +x (alpha = pi - clamp angle, docs/design.md).
 
     ## Action Space
     `Box(-1, 1, (1,), float32)`.
