@@ -49,7 +49,7 @@ SLEEVE_SETTINGS = {
 }
 ROLLER_BRACKET = (0.7, 1.3)
 
-# Published transition loads (thesis ch. 13, DESIGN.md), used when the analytical module is absent.
+# Published transition loads (thesis ch. 13, docs/design.md), used when the analytical module is absent.
 P_TR_PUBLISHED = {15: 9.87, 30: 3.74, 45: 1.84, 60: 0.946}
 N_DYNAMIC = 20  # elements for the dynamic runs (snap, trajectories, releases)
 
