@@ -12,7 +12,7 @@ where w is the strip width (out of the motion plane), t its thickness (in the pl
 bending length (from the clamp point, or the sleeve exit, to the tip mass).
 
 The presets reproduce the experimental set-ups of thesis ch. 7 (compass/catapult) and ch. 14
-(sleeve); see DESIGN.md. Only the tip mass differs between the runs of one set-up, so the
+(sleeve); see docs/design.md. Only the tip mass differs between the runs of one set-up, so the
 constructors ``from_load_ratio`` and ``from_p`` pick the tip mass for a dimensionless target.
 
 Damping is described by ``Damping``: Rayleigh damping of the rod as in the Abaqus model of thesis
