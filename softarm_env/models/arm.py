@@ -1,6 +1,6 @@
 r"""``ArmModel``: the compiled MuJoCo arm with named physics queries (no magic indices).
 
-Frames and signs (the analysis' conventions, DESIGN.md):
+Frames and signs (the analysis' conventions, docs/design.md):
 * world x horizontal, y up, z = normal of the motion plane; origin at the clamp point (= sleeve exit);
 * clamp angle alpha = hinge qpos [rad], from the downward vertical, counterclockwise;
 * sleeve inclination (Part II) = pi - alpha;
