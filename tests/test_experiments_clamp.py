@@ -32,7 +32,7 @@ def test_compass_closed_curve_without_snap():
     # Closed: after a full turn the tip is back where it started (straight down).
     assert run.alpha[-1] == pytest.approx(2 * math.pi, abs=1e-2)
     assert run.tip[-1] == pytest.approx(run.tip[0], abs=1e-2)  # lag of ~omega T at the slow turn
-    # Radius: drops at most about 6 % below l for P < Pcr (DESIGN.md).
+    # Radius: drops at most about 6 % below l for P < Pcr (docs/design.md).
     radius = np.hypot(run.tip[:, 0], run.tip[:, 1])
     assert 0.9 < radius.min() < 1.0
     assert run.tip_acceleration.max() < 0.1
