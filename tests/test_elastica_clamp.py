@@ -1,4 +1,4 @@
-"""Rotating-clamp elastica: published values of thesis Part I (DESIGN.md), limits and bad input.
+"""Rotating-clamp elastica: published values of thesis Part I (docs/design.md), limits and bad input.
 
 Where the thesis's printed value is a coarse numerical evaluation and the exact elastica differs in
 the last printed digit, the test states both: the exact value and the tolerance that covers the
