@@ -15,7 +15,7 @@ from softarm_env.elastica import sleeve
 from softarm_env.experiments import hold_in_sleeve, predicted_feed_force, release_in_sleeve
 
 FEED_TOL = 0.03  # of P
-P_TR = {15: 9.87, 30: 3.74, 45: 1.84, 60: 0.946}  # thesis ch. 13 (DESIGN.md)
+P_TR = {15: 9.87, 30: 3.74, 45: 1.84, 60: 0.946}  # thesis ch. 13 (docs/design.md)
 
 
 def test_prediction_uses_the_configurational_force_of_the_analytical_module():
