@@ -371,39 +371,7 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """``n`` physics steps, then (``synchronous_observation``) the readings at the final state."""
         self.arm.step(n)
         if self._sync:
-            self._synchronise()
-
-    def _synchronise(self):
-        """Evaluate what the observation and info read at the state ``mj_step`` left behind.
-
-        ``mj_step`` computes positions, sensors and the constraint forces at the state before its
-        integration and then advances qpos and qvel; the kinematics and the position and velocity
-        sensors (the tip position and velocity) are recomputed here from that final qpos and qvel.
-        The servo forces (clamp moment, feed force) are read by ``ArmModel`` from the servo law at
-        qpos, qvel and ctrl, so they are already final. The feed sleeve's transverse-spring
-        channel evaluates its configurational force before the last physics step, for the
-        readings only (it is not applied in slide="feed"): it is evaluated again at the final state.
-
-        That channel's exit force reads the rod end from ``xpos`` before the next physics step,
-        where ``mj_step`` left the kinematics of the state before its integration; ``xpos`` is
-        put back afterwards, so that the dynamics are those of ``synchronous_observation=False``.
-        """
-        m, d = self.model, self.data
-        arm = self.arm
-        channel = self._sync_channel
-        if channel is None:  # fixed by the build: looked up once
-            channel = self._sync_channel = getattr(arm, "_has_channel", False) and getattr(arm, "_sleeve", None) is None
-        if channel:
-            xpos = d.xpos.copy()
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_sensorPos(m, d)
-        mujoco.mj_comVel(m, d)
-        mujoco.mj_sensorVel(m, d)
-        if channel:
-            if arm.slide_mode == "feed":
-                arm._update_exit_force()
-            d.xpos[:] = xpos
+            self.arm.refresh_readings()
 
     def step(self, action):
         a = self._check_action(action)
@@ -453,27 +421,11 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """Change the tip mass [kg] for the next episode (``ArmModel.set_tip_mass``, no recompilation).
 
         On the frozen rod of the -v0 environments (flex or cable, the transverse-spring sleeve) the
-        model constants of ``mj_setConst`` (the bodies' and dofs' invweight0, which set the
-        constraint softness, and ``stat.meaninertia``, the solver's scale) keep the values of the
-        build-time mass, as when the -v0 rollouts were recorded; recomputing them for the new
-        mass, as ``ArmModel.set_tip_mass`` does, changes every later step.
+        model constants of ``mj_setConst`` keep the values of the build-time mass, as when the -v0
+        rollouts were recorded (``keep_constants``).
         """
-        arm = self.arm
-        if not self._frozen_constants:
-            arm.set_tip_mass(mass)
-            return
-        m = arm.model
-        body = arm._tip_body
-        mass = float(mass)
-        m.body_inertia[body] *= mass / float(m.body_mass[body])
-        m.body_mass[body] = mass
-        arm.params = arm.params.replace(tip_mass=mass)
-        arm._tip_mass = mass
-        arm._tip_base_damping = arm.params.damping.rayleigh_mass * mass
-
-    @property
-    def _frozen_constants(self):
-        return self.arm.backend in ("flex", "cable") and getattr(self.arm, "_sleeve", None) is None
+        frozen = self.arm.backend in ("flex", "cable")
+        self.arm.set_tip_mass(mass, keep_constants=frozen)
 
 
 def arm_kwargs(backend, n_elements, sleeve):
