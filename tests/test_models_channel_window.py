@@ -1,4 +1,4 @@
-"""The allocation-light per-step paths of ``ArmModel`` give bitwise the numbers of the plain ones (issue 7).
+"""The allocation-light per-step paths of ``ArmModel`` give bitwise the numbers of the plain ones.
 
 ``ArmModel._update_channel`` writes the channel stiffness only where the exit profile is not one
 of its two constants (the exit vertex), ``_end_moment`` reads plain floats, and ``step`` runs
