@@ -12,8 +12,3 @@ def _has_backend(name):
 requires_flex = pytest.mark.skipif(not _has_backend("flex"), reason="flex rods need MuJoCo >= 4")
 requires_cable = pytest.mark.skipif(not _has_backend("cable"), reason="composite cable needs MuJoCo 3.x")
 
-
-@pytest.fixture(scope="session")
-def rod_backend():
-    """The backend of the installed MuJoCo ("flex" on 4.x, "cable" on 3.x)."""
-    return backends.resolve_backend("auto")
