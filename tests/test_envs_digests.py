@@ -52,6 +52,9 @@ DIGESTS = {  # case: (digest, episode ends)
     "reach_setpoint": ("09d2972e15b75dd9767c5d1072f365daf15e1485bd94394fcf7254417586b781", 3),
     "reach_optimal": ("10f1c833ef437b3ce6d8314e554fe700d9ec5fed1f19da08c572f4b19c5255f9", 3),
     "reach_mixed": ("9efd5485fc3cc3a0125c3ed0d9c07756fffefd85d2de4f1e06b034d22a5e4720", 3),
+    "catapult_v1": ("39cdc26ff50d9911a5243f8ac331a4e019047c2d53567483a6c82460757a2ed7", 34),
+    "reach_v1": ("86845dfa38029dbbc5357ed1c3d0da6675c5a15a353b66fc80f6aea40404c77e", 3),
+    "sleeve_v1": ("5b9fc216c3bd89f934a4ec6b232eba0bd70c9e83c9245c408fc6617094c7c7f6", 4),
 }
 
 CASES = {
@@ -73,6 +76,12 @@ REACH_CASES = {
     "reach_setpoint": ("SoftArmReach-v0", dict(action_mode="setpoint"), 600, 4),
     "reach_optimal": ("SoftArmReach-v0", dict(target_mode="optimal"), 600, 5),
     "reach_mixed": ("SoftArmReach-v0", dict(target_mode="mixed"), 600, 6),
+}
+# The -v1 ids at their registered defaults (chain rod, ideal sleeve, synchronous observations).
+V1_CASES = {
+    "catapult_v1": ("SoftArmCatapult-v1", {}, 600, 3),
+    "reach_v1": ("SoftArmReach-v1", {}, 600, 3),
+    "sleeve_v1": ("SoftArmSleeve-v1", {}, 600, 5),
 }
 SLOW_CASES = {
     "catapult_long": ("SoftArmCatapult-v0", {}, 6000, 13),
@@ -107,6 +116,9 @@ VALUES = {  # case: rollout_values(case) on the digests' recording platform
         "tip": [0.684932305913654, -0.2653151601063953], "obs": [1.4830989837646484, 0.6983155608177185, 0.4718795120716095, 0.8816630244255066]},
     "sleeve_wide": {"ends": 11, "return": -1517.4705477916714, "first_return": 17.051807886658374,
         "tip": [0.34296341141953446, 0.4292774748391604], "obs": [0.998808741569519, -0.026817813515663147, 0.7944466471672058, 0.6073339581489563]},
+    "catapult_v1": {"ends": 34, "return": 0.6054329597453292, "first_return": -0.04625589915941153, "tip": [-0.0051177234775033435, -0.41537765090639645], "obs": [-0.014833981171250343, -1.2039932012557983, 0.018681570887565613, -0.6351935863494873]},
+    "reach_v1": {"ends": 3, "return": -593.6008281611636, "first_return": -159.1717140383484, "tip": [0.057457248966463724, -0.3215185811481259], "obs": [0.13680297136306763, -0.765520453453064, 0.02359018661081791, -0.09440764784812927]},
+    "sleeve_v1": {"ends": 4, "return": 444.6678742128992, "first_return": 24.46472342671324, "tip": [0.14257784180223615, 0.3902833763994734], "obs": [0.7569996118545532, -0.1339351385831833, 0.8752555847167969, 0.48366066813468933]},
 }
 
 
@@ -145,7 +157,7 @@ def _actions(env_id, space, rng, n):
 def _rollout(case):
     """The seeded rollout of ``case``: yields ``(obs, info)`` after each reset and
     ``(obs, reward, terminated, truncated, info)`` after each step."""
-    env_id, kwargs, steps, seed = {**CASES, **SLOW_CASES, **REACH_CASES}[case]
+    env_id, kwargs, steps, seed = {**CASES, **SLOW_CASES, **REACH_CASES, **V1_CASES}[case]
     env = gym.make(env_id, **kwargs)
     try:
         yield env.reset(seed=seed)
@@ -295,7 +307,12 @@ def test_reach_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform)
     assert rollout_digest(case) == tuple(DIGESTS[case])
 
 
-@pytest.mark.parametrize("case", sorted({**CASES, **REACH_CASES}))
+@pytest.mark.parametrize("case", sorted(V1_CASES))
+def test_v1_rollout_is_bitwise_that_of_the_recorded_tree(case, same_platform):
+    assert rollout_digest(case) == tuple(DIGESTS[case])
+
+
+@pytest.mark.parametrize("case", sorted({**CASES, **REACH_CASES, **V1_CASES}))
 def test_rollout_gives_the_recorded_numbers_on_any_platform(case):
     got, want = rollout_values(case), VALUES[case]
     assert set(got) == set(want)
