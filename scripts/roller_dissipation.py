@@ -33,17 +33,40 @@ import numpy as np
 from softarm_env.models import ArmModel, ArmParams, Damping
 
 
-def release_energy(p, alpha_deg, *, sleeve, n_elements, timestep, zeta=0.04, tau_max=40.0, rollers=None,
-                   injection_ratio=0.1, ejection_ratio=2.0, rod_mass_ratio=0.02):
+def release_energy(
+    p,
+    alpha_deg,
+    *,
+    sleeve,
+    n_elements,
+    timestep,
+    zeta=0.04,
+    tau_max=40.0,
+    rollers=None,
+    injection_ratio=0.1,
+    ejection_ratio=2.0,
+    rod_mass_ratio=0.02,
+):
     """One release; returns a dict of the outcome, its time tau and the energy terms [J]."""
     prm = ArmParams.from_p(p, damping=Damping(0.0, 0.0, zeta))
     kw = dict(rollers=rollers) if sleeve == "rollers" and rollers is not None else {}
-    arm = ArmModel(prm, backend="chain", slide="free", sleeve=sleeve, timestep=timestep, n_elements=n_elements,
-                   rod_mass=rod_mass_ratio * prm.tip_mass, rod_length=(ejection_ratio + 0.25) * prm.length, **kw)
+    arm = ArmModel(
+        prm,
+        backend="chain",
+        slide="free",
+        sleeve=sleeve,
+        timestep=timestep,
+        n_elements=n_elements,
+        rod_mass=rod_mass_ratio * prm.tip_mass,
+        rod_length=(ejection_ratio + 0.25) * prm.length,
+        **kw,
+    )
     m, d = arm.model, arm.data
     a = math.radians(alpha_deg)
     arm.reset(alpha=math.pi - a)
-    hinges = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"rod_hinge_{i}") for i in range(arm.layout["n_points"] - 1)]
+    hinges = [
+        mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"rod_hinge_{i}") for i in range(arm.layout["n_points"] - 1)
+    ]
     hq = np.array([m.jnt_qposadr[j] for j in hinges])
     tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
     tda = arm._tip_dadr
@@ -78,10 +101,21 @@ def release_energy(p, alpha_deg, *, sleeve, n_elements, timestep, zeta=0.04, tau
     wall = time.perf_counter() - t0
     e1 = energy()
     residual = e0 - e1 - w_damper + w_clamp
-    return dict(sleeve=sleeve, p=p, alpha_deg=alpha_deg, n_elements=n_elements, timestep=timestep,
-                outcome=outcome, tau=arm.time / t_scale, e0_minus_e=e0 - e1, w_damper=w_damper, w_clamp=w_clamp,
-                extra=residual, extra_over_damper=residual / w_damper if w_damper > 0 else float("nan"),
-                steps_per_s=arm.time / timestep / wall)
+    return dict(
+        sleeve=sleeve,
+        p=p,
+        alpha_deg=alpha_deg,
+        n_elements=n_elements,
+        timestep=timestep,
+        outcome=outcome,
+        tau=arm.time / t_scale,
+        e0_minus_e=e0 - e1,
+        w_damper=w_damper,
+        w_clamp=w_clamp,
+        extra=residual,
+        extra_over_damper=residual / w_damper if w_damper > 0 else float("nan"),
+        steps_per_s=arm.time / timestep / wall,
+    )
 
 
 def main():
@@ -98,8 +132,9 @@ def main():
     for n in args.elements:
         for p in args.p:
             for sleeve in args.sleeves:
-                r = release_energy(p, args.alpha, sleeve=sleeve, n_elements=n, timestep=args.timestep, zeta=args.zeta,
-                                   rollers=rollers)
+                r = release_energy(
+                    p, args.alpha, sleeve=sleeve, n_elements=n, timestep=args.timestep, zeta=args.zeta, rollers=rollers
+                )
                 print(json.dumps({k: (round(v, 6) if isinstance(v, float) else v) for k, v in r.items()}), flush=True)
 
 

@@ -95,7 +95,10 @@ def handle(envs, cmd, data):
     if cmd == "step":
         return _step_all(envs, data)
     if cmd == "reset":
-        return [env.reset(seed=seed, **({"options": options} if options else {})) for env, (seed, options) in zip(envs, data)]
+        return [
+            env.reset(seed=seed, **({"options": options} if options else {}))
+            for env, (seed, options) in zip(envs, data)
+        ]
     if cmd == "render":
         return [envs[j].render() for j in data[0]]
     if cmd == "get_spaces":

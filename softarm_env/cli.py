@@ -65,8 +65,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", default=None, help="write the results as JSON to this path")
     bench.add_argument("--quick", action="store_true", help="tiny sizes: checks that the bench runs")
     bench.add_argument("--plot", default=None, help="write the accuracy-speed plot (PNG) to this path")
-    bench.add_argument("--only", nargs="+", choices=("physics", "batch", "pyelastica", "envs"),
-                       help="run only these parts (default: all)")
+    bench.add_argument(
+        "--only",
+        nargs="+",
+        choices=("physics", "batch", "pyelastica", "envs"),
+        help="run only these parts (default: all)",
+    )
     bench.set_defaults(func=_bench)
     return parser
 

@@ -160,7 +160,10 @@ def baseline_policies(env):
 
     u = env.unwrapped
     name = type(u).__name__
-    scripted = {"SoftArmCatapultEnv": baselines.ElasticaCatapultPolicy, "SoftArmReachEnv": baselines.ElasticaReachPolicy}
+    scripted = {
+        "SoftArmCatapultEnv": baselines.ElasticaCatapultPolicy,
+        "SoftArmReachEnv": baselines.ElasticaReachPolicy,
+    }
     out = {"elastica_scripted": scripted[name](env)} if name in scripted else {}
     if name == "SoftArmSleeveEnv":
         # The reference is the uncontrolled sleeve, held at its release inclination.
@@ -273,7 +276,9 @@ def simulated_potential_energy(arm, load, alpha):
         pts = np.vstack([[0.0, 0.0], pts])
     edges = np.diff(pts, axis=0)
     lengths = np.hypot(edges[:, 0], edges[:, 1])
-    theta = np.unwrap(np.concatenate([[math.atan2(-math.cos(alpha), math.sin(alpha))], np.arctan2(edges[:, 1], edges[:, 0])]))
+    theta = np.unwrap(
+        np.concatenate([[math.atan2(-math.cos(alpha), math.sin(alpha))], np.arctan2(edges[:, 1], edges[:, 0])])
+    )
     dtheta = np.diff(theta)
     h = np.concatenate([[0.5 * lengths[0]], 0.5 * (lengths[:-1] + lengths[1:])])
     bending = 0.5 * float(np.sum(dtheta**2 / (h / ell)))
@@ -315,7 +320,9 @@ def throw_trace(agent: Agent, seed=1_000_000, policy_factory=None):
             rec["moment"].append(info["clamp_moment"] / (load * ell))
             rec["accel"].append(float(np.hypot(*(v - v_prev))) / u.dt / g)
             rec["released"].append(bool(info["released"]))
-            rec["energy"].append(np.nan if info["released"] else simulated_potential_energy(arm, load, info["clamp_angle"]))
+            rec["energy"].append(
+                np.nan if info["released"] else simulated_potential_energy(arm, load, info["clamp_angle"])
+            )
             v_prev = v
         out = {k: np.asarray(v) for k, v in rec.items()}
         out.update(load_ratio=float(u.load_ratio), landing_distance=float(info["landing_distance"]))
@@ -357,7 +364,9 @@ def _branch_energies(load_ratio, n=241):
     v1 = np.array([float(total_energy(load_ratio, stable_tip_angle(load_ratio, a))) for a in a1])
     a2 = np.linspace(2.0 * math.pi - a_s, a_s + 0.6, n)
     # Mirrored branch: psi -> 2 pi - psi(2 pi - alpha) (the configuration reflected about the vertical).
-    v2 = np.array([float(total_energy(load_ratio, 2.0 * math.pi - stable_tip_angle(load_ratio, 2.0 * math.pi - a))) for a in a2])
+    v2 = np.array(
+        [float(total_energy(load_ratio, 2.0 * math.pi - stable_tip_angle(load_ratio, 2.0 * math.pi - a))) for a in a2]
+    )
     return a1, v1, a2, v2
 
 
@@ -412,15 +421,32 @@ def write_throw_figure(trace, path, who="agent"):
     ax.plot(a1 / math.pi, v1, "k-", lw=1, label="elastica, branch from $\\alpha$ = 0")
     ax.plot(a2 / math.pi, v2, "k--", lw=1, label="elastica, mirrored branch")
     ax.plot(alpha[attached] / math.pi, energy[attached], "C0.", ms=3, label="MuJoCo rod (attached)")
-    ax.annotate("", xy=(a_s / math.pi, v1[-1] - e_r), xytext=(a_s / math.pi, v1[-1]),
-                arrowprops=dict(arrowstyle="->", color="C2"))
-    ax.text(a_s / math.pi, v1[-1] - 0.5 * e_r, f"$E_R$ = {e_r:.2f} B/l  ", color="C2", fontsize=8, va="center", ha="right")
+    ax.annotate(
+        "",
+        xy=(a_s / math.pi, v1[-1] - e_r),
+        xytext=(a_s / math.pi, v1[-1]),
+        arrowprops=dict(arrowstyle="->", color="C2"),
+    )
+    ax.text(
+        a_s / math.pi, v1[-1] - 0.5 * e_r, f"$E_R$ = {e_r:.2f} B/l  ", color="C2", fontsize=8, va="center", ha="right"
+    )
     if e_sim is not None:
         i = trace["snap_index"]
-        ax.annotate("", xy=(alpha[i] / math.pi, energy[i] - e_sim), xytext=(alpha[i] / math.pi, energy[i]),
-                    arrowprops=dict(arrowstyle="->", color="C1"))
-        ax.text(alpha[i] / math.pi, energy[i] - 0.5 * e_sim, f"  MuJoCo drop {e_sim:.2f} B/l", color="C1", fontsize=8,
-                va="center", ha="left")
+        ax.annotate(
+            "",
+            xy=(alpha[i] / math.pi, energy[i] - e_sim),
+            xytext=(alpha[i] / math.pi, energy[i]),
+            arrowprops=dict(arrowstyle="->", color="C1"),
+        )
+        ax.text(
+            alpha[i] / math.pi,
+            energy[i] - 0.5 * e_sim,
+            f"  MuJoCo drop {e_sim:.2f} B/l",
+            color="C1",
+            fontsize=8,
+            va="center",
+            ha="left",
+        )
     ax.set_xlabel("$\\alpha / \\pi$")
     ax.set_ylabel("V l / B")
     ax.set_title("potential energy: snap-back releases $E_R$")
@@ -467,8 +493,11 @@ def run_demo(out_dir="out/demo", agents_dir=None, episodes=5, analytical_figures
     for env_id in DEMO_ENV_IDS:
         folder = models / env_id
         if not (folder / "model.zip").is_file():
-            print(f"[demo] {env_id}: no agent in {folder}, skipped (train one with "
-                  f"`python training/train.py --env {env_id} --algo sac --ship {folder}`)", flush=True)
+            print(
+                f"[demo] {env_id}: no agent in {folder}, skipped (train one with "
+                f"`python training/train.py --env {env_id} --algo sac --ship {folder}`)",
+                flush=True,
+            )
             continue
         print(f"[demo] {env_id}: loading {folder} ...", flush=True)
         agent = load_agent(folder)
@@ -508,9 +537,13 @@ def run_demo(out_dir="out/demo", agents_dir=None, episodes=5, analytical_figures
         print(f"  {env_id:<20} {policy:<20} {unit:<22} {_fmt(value)}")
     t = summary.get("throw_vs_elastica", {})
     print(f"  throw of the figure: {t.get('policy', '-')} policy")
-    print(f"  snap angle / pi: elastica {_fmt(t.get('snap_angle_elastica_over_pi'))}, "
-          f"MuJoCo throw {_fmt(t.get('snap_angle_sim_over_pi'))}")
-    print(f"  energy released E_R l/B: elastica {_fmt(t.get('energy_release_elastica'))}, "
-          f"MuJoCo throw {_fmt(t.get('energy_release_sim'))}")
+    print(
+        f"  snap angle / pi: elastica {_fmt(t.get('snap_angle_elastica_over_pi'))}, "
+        f"MuJoCo throw {_fmt(t.get('snap_angle_sim_over_pi'))}"
+    )
+    print(
+        f"  energy released E_R l/B: elastica {_fmt(t.get('energy_release_elastica'))}, "
+        f"MuJoCo throw {_fmt(t.get('energy_release_sim'))}"
+    )
     print(f"[demo] done in {time.perf_counter() - start:.0f} s; outputs in {out}")
     return 0

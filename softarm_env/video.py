@@ -39,7 +39,16 @@ COLORS = {
 # width, spans |z| <= w/2): the ground in front of the model's backdrop (z = -0.05) and behind the
 # rod, the translucent sleeve in front, so that the rod inside the sleeve shows through it, and the
 # target's cross hairs in front of everything.
-_Z = {"ground": -0.045, "ground_line": -0.044, "target": -0.04, "trace": -0.03, "tip": 0.03, "landing": 0.04, "sleeve": 0.05, "cross": 0.08}
+_Z = {
+    "ground": -0.045,
+    "ground_line": -0.044,
+    "target": -0.04,
+    "trace": -0.03,
+    "tip": 0.03,
+    "landing": 0.04,
+    "sleeve": 0.05,
+    "cross": 0.08,
+}
 
 
 def _geom_type(name):
@@ -122,8 +131,14 @@ class ArmVideo:
             return None
         g = scn.geoms[scn.ngeom]
         mat = np.eye(3) if mat is None else mat
-        mujoco.mjv_initGeom(g, _geom_type(kind), np.asarray(size, float), np.asarray(pos, float),
-                            np.asarray(mat, float).ravel(), np.asarray(rgba, np.float32))
+        mujoco.mjv_initGeom(
+            g,
+            _geom_type(kind),
+            np.asarray(size, float),
+            np.asarray(pos, float),
+            np.asarray(mat, float).ravel(),
+            np.asarray(rgba, np.float32),
+        )
         g.category = mujoco.mjtCatBit.mjCAT_DECOR
         if kind != "capsule" and kind != "sphere":  # flat faces towards the lights: no highlight washing out the colour
             g.specular, g.shininess = 0.0, 0.0
@@ -150,7 +165,6 @@ class ArmVideo:
     def frame(self, info=None) -> np.ndarray:
         """The (height, width, 3) uint8 RGB image of the env's current state; ``info`` (the last
         ``step``/``reset`` info) supplies the target, the landing and the overlay's numbers."""
-        import mujoco
 
         u, info = self.env, info or {}
         r = self._renderer
@@ -169,8 +183,14 @@ class ArmVideo:
             self._rect(x0, x1, gy - self._line, gy + self._line, _Z["ground_line"], COLORS["ground_line"])
             if info.get("landed"):
                 lx = float(info["landing_distance"]) * float(u.arm_length)
-                self._rect(lx - 1.5 * self._line, lx + 1.5 * self._line, gy - 8 * self._line, gy + 8 * self._line,
-                           _Z["landing"], COLORS["landing"])
+                self._rect(
+                    lx - 1.5 * self._line,
+                    lx + 1.5 * self._line,
+                    gy - 8 * self._line,
+                    gy + 8 * self._line,
+                    _Z["landing"],
+                    COLORS["landing"],
+                )
         if "target" in info:
             tol = float(getattr(u, "success_tolerance", 0.01))
             target = np.asarray(info["target"], float)
@@ -178,7 +198,14 @@ class ArmVideo:
             # cross hairs in front of the tip mass, which covers the target when it is reached
             arm = 2.5 * self._tip_radius
             for d in ((arm, self._line), (self._line, arm)):
-                self._rect(target[0] - d[0], target[0] + d[0], target[1] - d[1], target[1] + d[1], _Z["cross"], COLORS["target"])
+                self._rect(
+                    target[0] - d[0],
+                    target[0] + d[0],
+                    target[1] - d[1],
+                    target[1] + d[1],
+                    _Z["cross"],
+                    COLORS["target"],
+                )
         if self._has_sleeve:
             pos = u.data.xpos[self._sleeve_body]
             mat = u.data.xmat[self._sleeve_body].reshape(3, 3)  # local +x: the rod's way out

@@ -11,4 +11,3 @@ def _has_backend(name):
 
 requires_flex = pytest.mark.skipif(not _has_backend("flex"), reason="flex rods need MuJoCo >= 4")
 requires_cable = pytest.mark.skipif(not _has_backend("cable"), reason="composite cable needs MuJoCo 3.x")
-

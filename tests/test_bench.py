@@ -37,8 +37,13 @@ def quick(tmp_path_factory):
 def test_binding_keys_finite(quick):
     _, data = quick
     v1_ids = {e for e in ENV_IDS if e.endswith("-v1")}
-    for key in ("env_steps_per_s", "env_steps_per_s_flex", "env_speedup_over_flex", "env_overhead_ratio",
-                "elastica_fraction"):
+    for key in (
+        "env_steps_per_s",
+        "env_steps_per_s_flex",
+        "env_speedup_over_flex",
+        "env_overhead_ratio",
+        "elastica_fraction",
+    ):
         assert set(data[key]) == v1_ids, key
         assert all(_finite(v) for v in data[key].values()), (key, data[key])
     assert all(v > 0 for v in data["env_steps_per_s_flex"].values())
@@ -101,7 +106,9 @@ def test_vector_scaling_says_where_time_goes(quick):
         for key, d in configs.items():
             assert _finite(d["steps_per_s"]) and d["steps_per_s"] > 0, (env_id, key)
             assert _finite(d["worker_step_ms"]) and d["worker_step_ms"] > 0, (env_id, key)
-            assert _finite(d["worker_step_cpu_ms"]) and 0 < d["worker_step_cpu_ms"] <= 1.5 * d["worker_step_ms"] + 0.1, (env_id, key)
+            assert (
+                _finite(d["worker_step_cpu_ms"]) and 0 < d["worker_step_cpu_ms"] <= 1.5 * d["worker_step_ms"] + 0.1
+            ), (env_id, key)
             assert _finite(d["ipc_ms"]), (env_id, key)
     if _sb3():
         assert _finite(data["batched_subprocess_scaling_2"]) and data["batched_subprocess_scaling_2"] > 0
@@ -109,7 +116,9 @@ def test_vector_scaling_says_where_time_goes(quick):
     assert _finite(data["gym_async_scaling_2"]) and data["gym_async_scaling_2"] > 0
     # the binding figure is the project's vector env with 2 workers where SB3 is there, else Gymnasium's
     assert data["async_scaling_2_config"] == ("batched_main_2x2" if _sb3() else "async_2")
-    want = [c[data["async_scaling_2_config"]]["steps_per_s"] / c["sync_1"]["steps_per_s"] for c in data["vector"].values()]
+    want = [
+        c[data["async_scaling_2_config"]]["steps_per_s"] / c["sync_1"]["steps_per_s"] for c in data["vector"].values()
+    ]
     assert data["async_scaling_2"] == pytest.approx(math.exp(sum(map(math.log, want)) / len(want)), rel=1e-12)
     assert set(data["physics_parallelism_2"]) == set(data["vector"])
     assert all(_finite(x) and 0.2 < x < 2.5 for x in data["physics_parallelism_2"].values())

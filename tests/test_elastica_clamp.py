@@ -14,6 +14,7 @@ import pytest
 from scipy import integrate, optimize
 
 from softarm_env.elastica import (
+    _elliptic,
     compass_trajectory,
     energy_difference,
     energy_release,
@@ -29,7 +30,6 @@ from softarm_env.elastica import (
     snap_destination,
     stable_equilibrium,
 )
-from softarm_env.elastica import _elliptic
 from softarm_env.elastica import clamp as ec
 
 PI = math.pi
@@ -258,7 +258,9 @@ def test_equilibrium_fields_are_consistent():
     assert eq.clamp_moment == pytest.approx(-eq.tip[0])
     assert eq.tip_angle == pytest.approx(eq.tip_rotation + eq.alpha)
     assert eq.polar[0] == pytest.approx(np.hypot(*eq.tip))
-    np.testing.assert_allclose(eq.polar[0] * np.array([math.sin(eq.polar[1]), -math.cos(eq.polar[1])]), eq.tip, atol=1e-12)
+    np.testing.assert_allclose(
+        eq.polar[0] * np.array([math.sin(eq.polar[1]), -math.cos(eq.polar[1])]), eq.tip, atol=1e-12
+    )
     # arc length of the shape is l
     assert np.sum(np.hypot(*np.diff(pts, axis=0).T)) == pytest.approx(1.0, rel=1e-4)
     assert eq.stable and eq.mode == 1

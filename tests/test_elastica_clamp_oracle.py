@@ -57,7 +57,12 @@ def _shoot_accurate(w2, alpha, k):
     f = _rhs(w2, alpha)
     n = alpha.size
     sol = integrate.solve_ivp(
-        lambda _s, y: f(y.reshape(8, n)).ravel(), (0.0, 1.0), _initial(k).ravel(), method="DOP853", rtol=1e-12, atol=1e-13
+        lambda _s, y: f(y.reshape(8, n)).ravel(),
+        (0.0, 1.0),
+        _initial(k).ravel(),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-13,
     )
     return sol.y[:, -1].reshape(8, n)
 
@@ -144,7 +149,14 @@ def smallest_second_variation_eigenvalue(load_ratio, tip_angle, n=3000):
 
 @pytest.mark.parametrize(
     "load_ratio, alpha",
-    [(0.5, 1.0), (3.0, 0.6 * math.pi), (3.0, 1.2 * math.pi), (5.0, math.pi), (9.161, 1.0 * math.pi), (12.0, 1.5 * math.pi)],
+    [
+        (0.5, 1.0),
+        (3.0, 0.6 * math.pi),
+        (3.0, 1.2 * math.pi),
+        (5.0, math.pi),
+        (9.161, 1.0 * math.pi),
+        (12.0, 1.5 * math.pi),
+    ],
 )
 def test_stability_matches_discretised_second_variation(load_ratio, alpha):
     eqs = ec.equilibria(load_ratio, alpha)

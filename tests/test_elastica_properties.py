@@ -26,8 +26,9 @@ from softarm_env.elastica.sleeve_static import K_HALF
 PI = math.pi
 R_MIN, R_MAX = LOAD_RATIO_RANGE
 
-QUICK = settings(max_examples=25, deadline=None, derandomize=True, database=None,
-                 suppress_health_check=[HealthCheck.too_slow])
+QUICK = settings(
+    max_examples=25, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 SLOW = settings(QUICK, max_examples=6)
 
 
@@ -326,13 +327,26 @@ _SCALAR_CASES = [
     (E.optimal_arm, {}, "phi", invalid(0.25 * PI - 1e-11, PI + 1e-11)),  # ends accepted to 1e-12
     (E.reaching_arm, dict(radius=1.0, arm_range=(1.0, 3.0)), "phi", invalid(0.0, PI)),
     (E.reaching_arm, dict(phi=1.0, arm_range=(1.0, 3.0)), "radius", invalid(0.0, math.inf, low_open=True)),
-    (E.reaching_arm, dict(phi=1.0, radius=1.0), "arm_range", st.one_of(
-        invalid(scalar=False), st.none(), st.tuples(st.floats(1.0, 3.0), st.floats(0.1, 1.0)),
-        st.tuples(outside(*ARM_LENGTH_RANGE), st.just(3.0)), st.tuples(st.just(1.0), outside(*ARM_LENGTH_RANGE)),
-        st.tuples(st.just(1.0), st.one_of(non_numbers, non_scalars)))),
+    (
+        E.reaching_arm,
+        dict(phi=1.0, radius=1.0),
+        "arm_range",
+        st.one_of(
+            invalid(scalar=False),
+            st.none(),
+            st.tuples(st.floats(1.0, 3.0), st.floats(0.1, 1.0)),
+            st.tuples(outside(*ARM_LENGTH_RANGE), st.just(3.0)),
+            st.tuples(st.just(1.0), outside(*ARM_LENGTH_RANGE)),
+            st.tuples(st.just(1.0), st.one_of(non_numbers, non_scalars)),
+        ),
+    ),
     (E.compass_trajectory, {}, "load_ratio", invalid(R_MIN, FAST_MAX)),
-    (E.compass_trajectory, dict(load_ratio=0.5), "n", st.one_of(
-        st.integers(max_value=1), st.floats(2.0, 100.0), non_finite, non_numbers)),
+    (
+        E.compass_trajectory,
+        dict(load_ratio=0.5),
+        "n",
+        st.one_of(st.integers(max_value=1), st.floats(2.0, 100.0), non_finite, non_numbers),
+    ),
     (E.stable_branch_state, dict(alpha=1.0), "load_ratio", invalid(R_MIN, FAST_MAX, scalar=False)),
     (E.stable_branch_state, dict(load_ratio=0.5), "alpha", invalid(-MAX_ABS_ANGLE, MAX_ABS_ANGLE, scalar=False)),
     (E.configurational_force, dict(bending_stiffness=1.0), "moment", invalid(scalar=False)),
@@ -343,28 +357,51 @@ _SCALAR_CASES = [
     (E.simulate_release, dict(p=1.0, alpha=0.5), "damping_ratio", invalid(0.0, math.inf)),
     (E.simulate_release, dict(p=1.0, alpha=0.5), "length_ratio", invalid(1.0, math.inf, low_open=True)),
     (E.simulate_release, dict(p=1.0, alpha=0.5), "tau_max", invalid(0.0, math.inf, low_open=True)),
-    (E.simulate_release, dict(p=1.0, alpha=0.5), "injection_ratio",
-     invalid(0.0, 1.0, low_open=True, high_open=True)),
+    (E.simulate_release, dict(p=1.0, alpha=0.5), "injection_ratio", invalid(0.0, 1.0, low_open=True, high_open=True)),
     (E.simulate_release, dict(p=1.0, alpha=0.5), "max_step", invalid(0.0, math.inf, low_open=True)),
     (E.simulate_release, dict(p=1.0, alpha=0.5), "rtol", invalid(0.0, 0.1, low_open=True)),
-    (E.simulate_release, dict(p=1.0, alpha=0.5), "small_displacement_regime",
-     st.one_of(st.integers(), st.text(max_size=3), st.none(), st.floats())),
-    (E.simulate_release_physical, dict(gravity=9.81, bending_stiffness=0.05, initial_length=0.5, alpha=0.5),
-     "mass", invalid(0.0, math.inf, low_open=True)),
-    (E.simulate_release_physical, dict(mass=0.1, bending_stiffness=0.05, initial_length=0.5, alpha=0.5),
-     "gravity", invalid(0.0, math.inf, low_open=True)),
-    (E.simulate_release_physical, dict(mass=0.1, gravity=9.81, initial_length=0.5, alpha=0.5),
-     "bending_stiffness", invalid(0.0, math.inf, low_open=True)),
-    (E.simulate_release_physical, dict(mass=0.1, gravity=9.81, bending_stiffness=0.05, alpha=0.5),
-     "initial_length", invalid(0.0, math.inf, low_open=True)),
+    (
+        E.simulate_release,
+        dict(p=1.0, alpha=0.5),
+        "small_displacement_regime",
+        st.one_of(st.integers(), st.text(max_size=3), st.none(), st.floats()),
+    ),
+    (
+        E.simulate_release_physical,
+        dict(gravity=9.81, bending_stiffness=0.05, initial_length=0.5, alpha=0.5),
+        "mass",
+        invalid(0.0, math.inf, low_open=True),
+    ),
+    (
+        E.simulate_release_physical,
+        dict(mass=0.1, bending_stiffness=0.05, initial_length=0.5, alpha=0.5),
+        "gravity",
+        invalid(0.0, math.inf, low_open=True),
+    ),
+    (
+        E.simulate_release_physical,
+        dict(mass=0.1, gravity=9.81, initial_length=0.5, alpha=0.5),
+        "bending_stiffness",
+        invalid(0.0, math.inf, low_open=True),
+    ),
+    (
+        E.simulate_release_physical,
+        dict(mass=0.1, gravity=9.81, bending_stiffness=0.05, alpha=0.5),
+        "initial_length",
+        invalid(0.0, math.inf, low_open=True),
+    ),
     (E.transition_load, {}, "alpha", invalid(0.0, 0.5 * PI)),
     (E.transition_load, dict(alpha=0.5), "damping_ratio", invalid(0.0, math.inf)),
     (E.transition_load, dict(alpha=0.5), "tau_max", invalid(0.0, math.inf, low_open=True)),
     (E.transition_load, dict(alpha=0.5), "integration_rtol", st.just("1e-8")),
     (E.transition_loads, {}, "alphas", invalid(0.0, 0.5 * PI, scalar=False)),
     (E.lowest_ejecting_load, {}, "alpha", invalid(0.0, 0.5 * PI)),
-    (E.lowest_ejecting_load, dict(alpha=0.5, p_max=2.0), "p_min",  # None: the default
-     st.one_of(non_finite, non_numbers, outside(MIN_LOAD, math.inf))),
+    (
+        E.lowest_ejecting_load,
+        dict(alpha=0.5, p_max=2.0),
+        "p_min",  # None: the default
+        st.one_of(non_finite, non_numbers, outside(MIN_LOAD, math.inf)),
+    ),
     (E.release_map, dict(ps=[1.0], progress=False), "alphas", invalid(0.0, PI, scalar=False)),
     (E.release_map, dict(alphas=[0.5], progress=False), "ps", invalid(MIN_LOAD, math.inf, scalar=False)),
     (E.release_map, dict(alphas=[0.5], ps=[1.0]), "progress", st.one_of(st.integers(), st.text(max_size=3))),
@@ -375,9 +412,7 @@ _SCALAR_CASES = [
 _MESSAGE_NAME = {"integration_rtol": "rtol"}
 
 
-@pytest.mark.parametrize(
-    "fn, valid, name, bad", _SCALAR_CASES, ids=[f"{c[0].__name__}-{c[2]}" for c in _SCALAR_CASES]
-)
+@pytest.mark.parametrize("fn, valid, name, bad", _SCALAR_CASES, ids=[f"{c[0].__name__}-{c[2]}" for c in _SCALAR_CASES])
 @settings(QUICK, max_examples=15)
 @given(data=st.data())
 def test_invalid_argument_is_a_value_error_naming_it(fn, valid, name, bad, data):

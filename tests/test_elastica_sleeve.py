@@ -83,7 +83,10 @@ def test_family_is_orthogonality_of_tip_and_resultant():
         # tip tangent angle from the force direction is pi/2 exactly
         sol = integrate.solve_ivp(
             lambda s, z: [z[1] / 1.0, -(math.cos(z[0]) * F * math.sin(ang) - math.sin(z[0]) * F * math.cos(ang))],
-            (0, 1), [0.0, k0], rtol=1e-12, atol=1e-13,
+            (0, 1),
+            [0.0, k0],
+            rtol=1e-12,
+            atol=1e-13,
         )
         theta_l = sol.y[0, -1]
         assert math.cos(theta_l - ang) == pytest.approx(0.0, abs=1e-9)

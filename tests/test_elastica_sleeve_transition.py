@@ -79,8 +79,14 @@ def test_release_map_parallel_equals_serial():
 
 
 @pytest.mark.parametrize(
-    "kwargs", [dict(alpha=-0.1), dict(alpha=math.pi / 2 + 1e-6), dict(alpha=np.nan), dict(damping_ratio=-1e-3),
-               dict(damping_ratio=np.nan)]
+    "kwargs",
+    [
+        dict(alpha=-0.1),
+        dict(alpha=math.pi / 2 + 1e-6),
+        dict(alpha=np.nan),
+        dict(damping_ratio=-1e-3),
+        dict(damping_ratio=np.nan),
+    ],
 )
 def test_transition_load_rejects_bad_input(kwargs):
     args = dict(alpha=0.5, damping_ratio=0.04) | kwargs

@@ -105,7 +105,11 @@ def test_sb3_check_env(env_id):
 def test_spaces_and_structure(env_id):
     env = make(env_id)
     u = env.unwrapped
-    assert env.action_space.dtype == np.float32 and np.all(env.action_space.low == -1) and np.all(env.action_space.high == 1)
+    assert (
+        env.action_space.dtype == np.float32
+        and np.all(env.action_space.low == -1)
+        and np.all(env.action_space.high == 1)
+    )
     assert env.observation_space.dtype == np.float32
     assert sum(u.observation_structure.values()) == env.observation_space.shape[0]
     assert u.model.ncam >= 2
@@ -210,8 +214,16 @@ def test_docstring_arguments_match_signature(env_id):
     mod, name = cls.split(":")
     klass = getattr(__import__(mod, fromlist=[name]), name)
     doc = klass.__doc__
-    for section in ("Description", "Action Space", "Observation Space", "Rewards", "Starting State",
-                    "Episode End", "Arguments", "Version History"):
+    for section in (
+        "Description",
+        "Action Space",
+        "Observation Space",
+        "Rewards",
+        "Starting State",
+        "Episode End",
+        "Arguments",
+        "Version History",
+    ):
         assert f"## {section}" in doc, section
     table = _arguments_table(doc)
     params = {k: v.default for k, v in inspect.signature(klass.__init__).parameters.items() if k != "self"}

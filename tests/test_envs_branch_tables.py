@@ -101,7 +101,9 @@ def test_tip_grid_error_bound_and_existence():
     rng = np.random.default_rng(3)
     worst = 0.0
     for _ in range(1500):
-        r = float(1.0 + (rng.uniform(math.sqrt(BranchTipGrid.MIN_LOAD_RATIO - 1.0), math.sqrt(MAX_LOAD_RATIO - 1.0))) ** 2)
+        r = float(
+            1.0 + (rng.uniform(math.sqrt(BranchTipGrid.MIN_LOAD_RATIO - 1.0), math.sqrt(MAX_LOAD_RATIO - 1.0))) ** 2
+        )
         a_s = float(snap_angle_fast(r))
         a = float(rng.choice([rng.uniform(-1.0, 1.0) * a_s, math.copysign(a_s, rng.uniform(-1, 1))]))
         exact = primary_tip_or_none(r, a)
@@ -123,7 +125,9 @@ def test_branch_prediction_matches_exhaustive_oracle(near_bisector):
         a = float(rng.uniform(-2.5 * math.pi, 2.5 * math.pi))
         prefer = [None, 0, 1, -1][int(rng.integers(4))]
         if near_bisector:  # simulated tip between two coexisting branch tips: the distances nearly tie
-            tips = [t for k in (-1, 0, 1) if abs(a - TWO_PI * k) < TWO_PI for t in [_exact_primary(r, a - TWO_PI * k)] if t]
+            tips = [
+                t for k in (-1, 0, 1) if abs(a - TWO_PI * k) < TWO_PI for t in [_exact_primary(r, a - TWO_PI * k)] if t
+            ]
             if len(tips) < 2:
                 continue
             w = rng.uniform(0.3, 0.7)

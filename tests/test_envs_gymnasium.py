@@ -284,7 +284,11 @@ def _final_state_readings(u):
     if arm.slide_mode == "feed":
         feed = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "feed_motor")
         f = float(fresh.actuator_force[feed])
-        if getattr(arm, "_has_channel", False) and getattr(arm, "_sleeve", None) is None and not arm.apply_configurational_force:
+        if (
+            getattr(arm, "_has_channel", False)
+            and getattr(arm, "_sleeve", None) is None
+            and not arm.apply_configurational_force
+        ):
             # M_e of the tip force F = m (g - a) - c v about the exit, at the final rod end (a: the
             # acceleration of the last step, which the final MjData holds).
             ta = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")]
@@ -322,7 +326,11 @@ def _check_synchronous(env_id, synchronous, n_steps=25, **kw):
             tip = want["tip_position"]
             np.testing.assert_array_equal(info["verification_tip_sim"], info["tip_position"])
             s = u._obs_slices["tip_position"]
-            scale = u._ell_ref if env_id.startswith("SoftArmReach") else (u._ell if env_id.startswith("SoftArmCatapult") else u._ell0)
+            scale = (
+                u._ell_ref
+                if env_id.startswith("SoftArmReach")
+                else (u._ell if env_id.startswith("SoftArmCatapult") else u._ell0)
+            )
             np.testing.assert_array_equal(obs[s], np.float32(tip / scale))
             if env_id.startswith("SoftArmCatapult"):
                 v = want["tip_velocity"]
@@ -377,12 +385,22 @@ def test_synchronous_observation_keeps_the_dynamics(env_id):
 # --- the -v1 keyword sets -------------------------------------------------------------------------
 EXPERIMENTAL = {
     "SoftArmReach": {"action_mode", "reaching_arm_observation"},
-    "SoftArmCatapult": {"landing_shaping_weight", "snap_shaping_weight", "energy_shaping_weight", "start_wind_up", "fast_flight"},
+    "SoftArmCatapult": {
+        "landing_shaping_weight",
+        "snap_shaping_weight",
+        "energy_shaping_weight",
+        "start_wind_up",
+        "fast_flight",
+    },
     "SoftArmSleeve": set(),
 }
 SOLVED_TASK = {
     "SoftArmReach": dict(
-        target_mode="mixed", precision_observation=True, optimal_length_tolerance=0.05, optimal_length_observation=True, length_weight=1.0
+        target_mode="mixed",
+        precision_observation=True,
+        optimal_length_tolerance=0.05,
+        optimal_length_observation=True,
+        length_weight=1.0,
     ),
     "SoftArmCatapult": {},
     "SoftArmSleeve": {},

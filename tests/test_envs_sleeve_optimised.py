@@ -22,7 +22,9 @@ def test_exp_spline_is_bitwise_scipy():
     spline = CubicSpline(nodes, np.log(values))
     f = _ExpSpline(spline, lo, hi)
     rng = np.random.default_rng(0)
-    xs = np.concatenate([rng.uniform(0.0, 2.0, 20000), nodes, np.nextafter(nodes, 0.0), np.nextafter(nodes, 9.0), [lo, hi, -1.0, 3.0]])
+    xs = np.concatenate(
+        [rng.uniform(0.0, 2.0, 20000), nodes, np.nextafter(nodes, 0.0), np.nextafter(nodes, 9.0), [lo, hi, -1.0, 3.0]]
+    )
     want = [float(np.exp(spline(min(max(a, lo), hi)))) for a in xs.tolist()]
     got = [f(a) for a in xs.tolist()]
     assert got == want

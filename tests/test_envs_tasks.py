@@ -40,7 +40,11 @@ def test_catapult_shaping_is_potential_based_over_a_throw():
     shaping of a whole episode telescopes to -Phi(s0) (Ng et al. 1999)."""
     gamma = 0.99
     env = gym.make(
-        "SoftArmCatapult-v0", shaping_gamma=gamma, landing_shaping_weight=1.0, snap_shaping_weight=1.0, energy_shaping_weight=1.0
+        "SoftArmCatapult-v0",
+        shaping_gamma=gamma,
+        landing_shaping_weight=1.0,
+        snap_shaping_weight=1.0,
+        energy_shaping_weight=1.0,
     )
     u = env.unwrapped
     policy = ElasticaCatapultPolicy(env)
@@ -104,7 +108,11 @@ def test_reach_mixed_mode_draws_both_target_kinds():
 def test_reach_proximity_and_settle_terms():
     gamma, scale, v_scale, weight = 0.97, 0.03, 0.2, 2.0
     env = gym.make(
-        "SoftArmReach-v0", shaping_gamma=gamma, proximity_scale=scale, proximity_speed_scale=v_scale, proximity_weight=weight
+        "SoftArmReach-v0",
+        shaping_gamma=gamma,
+        proximity_scale=scale,
+        proximity_speed_scale=v_scale,
+        proximity_weight=weight,
     )
 
     def psi(info):
@@ -119,7 +127,9 @@ def test_reach_proximity_and_settle_terms():
         assert info["reward_proximity"] == pytest.approx(weight * (gamma * psi_new - psi_prev), abs=1e-12)
         psi_prev = psi_new
         speed = math.hypot(*info["tip_velocity"])
-        assert info["reward_settle"] == pytest.approx(-0.1 * math.exp(-info["distance"] / scale) * speed / v_scale, abs=1e-12)
+        assert info["reward_settle"] == pytest.approx(
+            -0.1 * math.exp(-info["distance"] / scale) * speed / v_scale, abs=1e-12
+        )
         if term or trunc:
             break
     env.close()

@@ -41,7 +41,9 @@ def test_compass_closed_curve_without_snap():
 
 def _snap(r, omega_t, n=N_SNAP):
     a_s = clamp.snap_angle(r)
-    run = rotate_clamp(r, a_s + 0.1 * math.pi, omega=_omega(r, omega_t), alpha_start=a_s - 0.12 * math.pi, backend=None, n_elements=n)
+    run = rotate_clamp(
+        r, a_s + 0.1 * math.pi, omega=_omega(r, omega_t), alpha_start=a_s - 0.12 * math.pi, backend=None, n_elements=n
+    )
     assert run.snap_angle is not None, f"no snap detected at P/Pcr = {r}"
     assert run.out_of_plane < 1e-6
     return run.snap_angle, a_s

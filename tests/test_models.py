@@ -10,7 +10,6 @@ from softarm_env.models import PRESETS, ArmModel, ArmParams, Damping, Simulation
 from softarm_env.models.backends import DEFAULT_ELEMENTS, available_backends, resolve_backend
 
 
-
 @pytest.fixture(params=available_backends())
 def rod_backend(request):
     """Every backend the installed MuJoCo supports (chain, and flex or cable)."""
@@ -50,8 +49,15 @@ def test_tip_damper_eq_12_3():
 
 @pytest.mark.parametrize(
     "field, value",
-    [("width", -0.01), ("thickness", 0.0), ("length", -1.0), ("youngs_modulus", float("nan")), ("tip_mass", -1.0),
-     ("density", 0.0), ("gravity", -9.81)],
+    [
+        ("width", -0.01),
+        ("thickness", 0.0),
+        ("length", -1.0),
+        ("youngs_modulus", float("nan")),
+        ("tip_mass", -1.0),
+        ("density", 0.0),
+        ("gravity", -9.81),
+    ],
 )
 def test_invalid_params_raise_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
@@ -87,9 +93,14 @@ def test_every_element_named_and_two_cameras(rod_backend):
     m = arm.model
     cams = {m.camera(i).name for i in range(m.ncam)}
     assert {"side", "track"} <= cams
-    for kind, count in ((mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu), (mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor),
-                        (mujoco.mjtObj.mjOBJ_EQUALITY, m.neq), (mujoco.mjtObj.mjOBJ_SITE, m.nsite),
-                        (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom), (mujoco.mjtObj.mjOBJ_CAMERA, m.ncam)):
+    for kind, count in (
+        (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu),
+        (mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor),
+        (mujoco.mjtObj.mjOBJ_EQUALITY, m.neq),
+        (mujoco.mjtObj.mjOBJ_SITE, m.nsite),
+        (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom),
+        (mujoco.mjtObj.mjOBJ_CAMERA, m.ncam),
+    ):
         for i in range(count):
             assert mujoco.mj_id2name(m, kind, i), f"unnamed {kind} {i}"
     for i in range(1, m.nbody):

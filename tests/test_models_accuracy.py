@@ -68,7 +68,10 @@ def test_convergence_order():
 def test_convergence_order_fine():
     alpha = 0.9 * clamp.snap_angle(5.0)
     ref = clamp.stable_equilibrium(5.0, alpha)
-    errs = [float(np.hypot(*(static_equilibrium(5.0, alpha, backend=None, n_elements=n).tip - ref.tip))) for n in (10, 20, 40)]
+    errs = [
+        float(np.hypot(*(static_equilibrium(5.0, alpha, backend=None, n_elements=n).tip - ref.tip)))
+        for n in (10, 20, 40)
+    ]
     orders = [math.log(errs[i] / errs[i + 1]) / math.log(2.0) for i in range(2)]
     assert min(orders) > 1.5, f"errors {errs}, orders {orders}"
 

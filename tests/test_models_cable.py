@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import requires_cable
+
 from softarm_env.elastica import clamp
 from softarm_env.experiments import static_equilibrium
 from softarm_env.models import ArmModel, ArmParams
@@ -24,8 +24,12 @@ def _err(load_ratio, alpha, **kw):
 # is checked up to 0.8 alpha_s there.
 @pytest.mark.parametrize(
     "load_ratio, alpha",
-    [(1.0, math.pi / 2), (3.0, 0.9 * clamp.snap_angle(3.0)), (5.0, 0.9 * clamp.snap_angle(5.0)),
-     (8.0, 0.8 * clamp.snap_angle(8.0))],
+    [
+        (1.0, math.pi / 2),
+        (3.0, 0.9 * clamp.snap_angle(3.0)),
+        (5.0, 0.9 * clamp.snap_angle(5.0)),
+        (8.0, 0.8 * clamp.snap_angle(8.0)),
+    ],
 )
 def test_cable_static_tip_default_resolution(load_ratio, alpha):
     err, sim, ref = _err(load_ratio, alpha)

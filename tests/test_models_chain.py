@@ -113,7 +113,10 @@ def _omega(load_ratio, omega_t):
 def _snap_error(load_ratio, omega_t):
     a_s = clamp.snap_angle(load_ratio)
     run = rotate_clamp(
-        load_ratio, a_s + 0.1 * math.pi, omega=_omega(load_ratio, omega_t), alpha_start=a_s - 0.12 * math.pi,
+        load_ratio,
+        a_s + 0.1 * math.pi,
+        omega=_omega(load_ratio, omega_t),
+        alpha_start=a_s - 0.12 * math.pi,
         backend="chain",
     )
     assert run.snap_angle is not None, f"no snap detected at P/Pcr = {load_ratio}"
@@ -154,8 +157,13 @@ def test_dynamic_snap_at_the_experiment_clamp_speed_agrees_with_the_flex_rod(loa
     snaps = {}
     for backend in ("chain", None):
         run = rotate_clamp(
-            load_ratio, a_s + 0.15 * math.pi, omega=0.014, alpha_start=a_s - 0.05 * math.pi, backend=backend,
-            rod_mass_ratio=None, sample_every=2,
+            load_ratio,
+            a_s + 0.15 * math.pi,
+            omega=0.014,
+            alpha_start=a_s - 0.05 * math.pi,
+            backend=backend,
+            rod_mass_ratio=None,
+            sample_every=2,
         )
         assert run.snap_angle is not None
         snaps[backend] = run.snap_angle

@@ -13,11 +13,10 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from conftest import requires_flex
 
 from softarm_env.models import ArmModel, ArmParams, Damping
 from softarm_env.models.params import PRESETS
-
-from conftest import requires_flex
 
 pytestmark = requires_flex
 

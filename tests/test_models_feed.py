@@ -21,12 +21,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import requires_flex
 
 from softarm_env.elastica import stable_branch_state
 from softarm_env.models import ArmModel, Damping, SimulationDiverged
 from softarm_env.models.params import PRESETS
-
-from conftest import requires_flex
 
 pytestmark = requires_flex
 
@@ -44,8 +43,14 @@ def load_ratio(ell):
 def feed_arm(zeta=1.0, clamp_control="position", feed_control="position", **kw):
     prm = BASE.replace(length=L_MID, tip_mass=TIP_MASS, damping=Damping(1e-2, 5e-3, zeta))
     return ArmModel(
-        prm, backend=None, n_elements=N_EL, slide="feed", clamp_control=clamp_control, feed_control=feed_control,
-        rod_length=L_MAX + 2.0 * H, **kw,
+        prm,
+        backend=None,
+        n_elements=N_EL,
+        slide="feed",
+        clamp_control=clamp_control,
+        feed_control=feed_control,
+        rod_length=L_MAX + 2.0 * H,
+        **kw,
     )
 
 

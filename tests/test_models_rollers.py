@@ -28,8 +28,16 @@ from softarm_env.models.rollers import RollerGeometry
 
 def _hold_arm(p, n_elements, timestep, **kw):
     prm = ArmParams.from_p(p, damping=Damping(1e-2, 5e-3, 1.0))
-    return ArmModel(prm, backend="chain", slide="feed", sleeve="rollers", timestep=timestep, n_elements=n_elements,
-                    rod_mass=0.02 * prm.tip_mass, **kw)
+    return ArmModel(
+        prm,
+        backend="chain",
+        slide="feed",
+        sleeve="rollers",
+        timestep=timestep,
+        n_elements=n_elements,
+        rod_mass=0.02 * prm.tip_mass,
+        **kw,
+    )
 
 
 def _sweep(p, alpha_deg, *, n_elements, timestep, settle_s=2.5, sweep_s=2.0, sample_every=5, **kw):
@@ -196,8 +204,9 @@ def test_release_outcome(alpha_deg, factor, expected):
 
     # p_tr(alpha) of softarm_env.elastica.transition_load at zeta = 0.04 (its docstring values).
     p_tr = {15.0: 9.865, 30.0: 3.739, 45.0: 1.840, 60.0: 0.9458}[alpha_deg]
-    r = release_in_sleeve(factor * p_tr, math.radians(alpha_deg), 0.04, backend="chain", sleeve="rollers",
-                          timestep=5e-4, n_elements=80)
+    r = release_in_sleeve(
+        factor * p_tr, math.radians(alpha_deg), 0.04, backend="chain", sleeve="rollers", timestep=5e-4, n_elements=80
+    )
     assert r.outcome == expected
 
 
@@ -265,8 +274,10 @@ def _release_pair(p, alpha, tau_max=60.0):
     from softarm_env.experiments.sleeve import release_in_sleeve
 
     kw = dict(backend="chain", n_elements=80, timestep=5e-4, sample_every=4, tau_max=tau_max)
-    return (release_in_sleeve(p, alpha, 0.04, sleeve="rollers", **kw),
-            release_in_sleeve(p, alpha, 0.04, sleeve="ideal", **kw))
+    return (
+        release_in_sleeve(p, alpha, 0.04, sleeve="rollers", **kw),
+        release_in_sleeve(p, alpha, 0.04, sleeve="ideal", **kw),
+    )
 
 
 def _check_release_curves(rollers, ideal):

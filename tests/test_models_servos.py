@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 import softarm_env  # noqa: F401
-
 from softarm_env.models.builder import _servo_armature
 
 

@@ -75,7 +75,11 @@ def test_wheel_ships_package_and_assets(tmp_path):
     assert not missing, f"modules missing from the wheel: {missing}"
     # the shipped agents, where the demo of a non-editable install finds them (demo.PACKAGED_AGENTS_DIR)
     models = ROOT / "training" / "models"
-    agents = [p.relative_to(models).as_posix() for n in ("model.zip", "vecnormalize.pkl", "config.yml") for p in models.glob(f"*/{n}")]
+    agents = [
+        p.relative_to(models).as_posix()
+        for n in ("model.zip", "vecnormalize.pkl", "config.yml")
+        for p in models.glob(f"*/{n}")
+    ]
     assert agents, "training/models holds no agents"
     missing = [a for a in agents if f"softarm_env/agents/{a}" not in names]
     assert not missing, f"agents missing from the wheel: {missing}"

@@ -14,8 +14,10 @@ from softarm_env.demo import _snap_from_energy, simulated_potential_energy
 def test_simulated_potential_energy_follows_the_elastica_branch_while_turning_slowly():
     """Quasi-static rotation (position servo, settled): V of the MuJoCo rod vs total_energy of the elastica."""
     from softarm_env.elastica.clamp import stable_tip_angle, total_energy
-    from softarm_env.experiments.clamp import static_equilibrium  # noqa: F401  (the same model family)
-    from softarm_env.experiments.clamp import make_clamp_arm
+    from softarm_env.experiments.clamp import (
+        make_clamp_arm,
+        static_equilibrium,  # noqa: F401  (the same model family)
+    )
 
     r = 3.0
     arm = make_clamp_arm(r)

@@ -9,7 +9,6 @@ margin covers float reassociation in other BLAS builds), exactly the same succes
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 

@@ -11,7 +11,9 @@ import softarm_env  # noqa: F401  (headless GL backend)
 from softarm_env.video import count_frames, record_episode, write_mp4
 
 # the mp4 writer's ffmpeg binary comes with the train extra; the rendering itself needs only MuJoCo
-needs_ffmpeg = pytest.mark.skipif(importlib.util.find_spec("imageio_ffmpeg") is None, reason="imageio-ffmpeg not installed")
+needs_ffmpeg = pytest.mark.skipif(
+    importlib.util.find_spec("imageio_ffmpeg") is None, reason="imageio-ffmpeg not installed"
+)
 
 
 @needs_ffmpeg

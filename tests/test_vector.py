@@ -13,10 +13,9 @@ import signal
 import time
 
 import gymnasium as gym
-from gymnasium.wrappers import RecordEpisodeStatistics
-
 import numpy as np
 import pytest
+from gymnasium.wrappers import RecordEpisodeStatistics
 
 pytest.importorskip("stable_baselines3")
 
@@ -54,7 +53,14 @@ def reference():
     out = [venv.reset()]
     for a in acts:
         obs, rew, done, infos = venv.step(a)
-        out.append((obs, rew, done, [(i.get("terminal_observation"), i["TimeLimit.truncated"], i["landing_distance"]) for i in infos]))
+        out.append(
+            (
+                obs,
+                rew,
+                done,
+                [(i.get("terminal_observation"), i["TimeLimit.truncated"], i["landing_distance"]) for i in infos],
+            )
+        )
     venv.close()
     return acts, out
 
@@ -91,7 +97,8 @@ def test_matches_sequential_stepping_bit_for_bit(reference, step_in_main):
 
 def test_attributes_methods_and_close():
     venv = BatchedSubprocVecEnv(
-        [lambda: RecordEpisodeStatistics(gym.make(CATAPULT, render_mode="rgb_array", width=32, height=24))] * 3, n_workers=1
+        [lambda: RecordEpisodeStatistics(gym.make(CATAPULT, render_mode="rgb_array", width=32, height=24))] * 3,
+        n_workers=1,
     )
     procs = list(venv.processes)
     try:
@@ -128,7 +135,9 @@ def test_worker_errors_raise_clearly_instead_of_hanging():
         venv.reset()
         a = np.zeros((4, 2), np.float32)
         a[3, 0] = np.nan  # env 3 (worker 1) rejects a NaN action with ValueError
-        with pytest.raises(VectorWorkerError, match=r"worker 1 \(envs 2\.\.3\) raised in 'step'(.|\n)*action must be finite") as err:
+        with pytest.raises(
+            VectorWorkerError, match=r"worker 1 \(envs 2\.\.3\) raised in 'step'(.|\n)*action must be finite"
+        ) as err:
             venv.step(a)
         assert err.value.remote_type == "ValueError"
         venv.reset()  # the pipes stayed in step: the vector env goes on
@@ -151,7 +160,10 @@ def test_errors_in_the_main_process_block_leave_the_workers_in_step():
         venv.reset()
         a = np.zeros((4, 2), np.float32)
         a[1, 0] = np.nan  # env 1: the main process's block
-        with pytest.raises(VectorWorkerError, match=r"worker 0 \(envs 0\.\.1, the main process\) raised in 'step'(.|\n)*action must be finite") as err:
+        with pytest.raises(
+            VectorWorkerError,
+            match=r"worker 0 \(envs 0\.\.1, the main process\) raised in 'step'(.|\n)*action must be finite",
+        ) as err:
             venv.step(a)
         assert err.value.remote_type == "ValueError"
         venv.reset()  # the worker's reply was read: its pipe stayed in step

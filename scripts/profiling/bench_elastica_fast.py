@@ -42,8 +42,10 @@ def main():
     cases = [
         ("batch 1, P/Pcr = 0.5, alpha = 2.0", lambda: clamp_fast.stable_branch_state(0.5, 2.0)),
         ("batch 1, P/Pcr = 3, alpha = 3.0", lambda: clamp_fast.stable_branch_state(3.0, 3.0)),
-        ("batch 1, P/Pcr = 3, alpha = alpha_s - 1e-8",
-         lambda s=ec.snap_angle(3.0) - 1e-8: clamp_fast.stable_branch_state(3.0, s)),
+        (
+            "batch 1, P/Pcr = 3, alpha = alpha_s - 1e-8",
+            lambda s=ec.snap_angle(3.0) - 1e-8: clamp_fast.stable_branch_state(3.0, s),
+        ),
         ("batch 1, P/Pcr = 12, alpha = 5.0", lambda: clamp_fast.stable_branch_state(12.0, 5.0)),
         ("batch 1000, random over the domain", lambda: clamp_fast.stable_branch_state(r, a)),
         ("exact scalar (Brent), P/Pcr = 3, alpha = 3.0", lambda: ec.stable_tip_angle(3.0, 3.0)),

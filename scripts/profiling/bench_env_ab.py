@@ -107,7 +107,9 @@ def paired(env_id, packages, steps, reps, seed=0):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("ids", nargs="*", default=list(CLASSES))
-    ap.add_argument("--baseline", required=True, type=pathlib.Path, help="directory holding the baseline softarm_env/ (and assets/)")
+    ap.add_argument(
+        "--baseline", required=True, type=pathlib.Path, help="directory holding the baseline softarm_env/ (and assets/)"
+    )
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--reps", type=int, default=2)
     args = ap.parse_args()

@@ -39,6 +39,7 @@ def breakdown(env_id, steps=300, seed=0):
                 return fn(*a, **k)
             finally:
                 acc[name] += clock() - t0
+
         return inner
 
     for name in STAGES:
@@ -83,9 +84,15 @@ def main():
     for env_id in args.ids:
         b = breakdown(env_id, args.steps)
         total = b["total"]
-        print(f"===== {env_id}: {1e3 * total:.3f} ms CPU per env step, mj_step {1e3 * b['mj_step']:.3f} ms "
-              f"(overhead x{total / b['mj_step']:.3f})")
-        for k in ("mj_step", "arm.step Python") + STAGES + ("elastica (in _task_step/_observe)", "step() body (dicts, bookkeeping)"):
+        print(
+            f"===== {env_id}: {1e3 * total:.3f} ms CPU per env step, mj_step {1e3 * b['mj_step']:.3f} ms "
+            f"(overhead x{total / b['mj_step']:.3f})"
+        )
+        for k in (
+            ("mj_step", "arm.step Python")
+            + STAGES
+            + ("elastica (in _task_step/_observe)", "step() body (dicts, bookkeeping)")
+        ):
             print(f"  {k:36s} {1e6 * b[k]:9.1f} us  {100 * b[k] / total:5.1f} %")
 
 

@@ -58,8 +58,10 @@ def main():
         print(prof.output_text(unicode=False, color=False))
         root = prof.last_session.root_frame()
         phys = mj_step_seconds(root)
-        print(f"mj_step {1e3 * phys / args.steps:.3f} ms, everything else {1e3 * (root.time - phys) / args.steps:.3f} ms "
-              "per env step (profiled, so Python is inflated)")
+        print(
+            f"mj_step {1e3 * phys / args.steps:.3f} ms, everything else {1e3 * (root.time - phys) / args.steps:.3f} ms "
+            "per env step (profiled, so Python is inflated)"
+        )
 
 
 if __name__ == "__main__":

@@ -22,8 +22,14 @@ from softarm_env.elastica.sleeve_map import transition_load
 def _batch(ps, alpha, rtol):
     one = np.ones_like(ps)
     prm = sr._Params(1.0 / ps, one, one, math.cos(alpha) * one, math.sin(alpha) * one, 0.04 * one)
-    return sr.integrate_batch(prm, lam_in=sr.DEFAULT_INJECTION_RATIO, lam_out=sr.DEFAULT_LENGTH_RATIO,
-                              t_max=sr.DEFAULT_TAU_MAX, rtol=rtol, atol=rtol * 1e-2)
+    return sr.integrate_batch(
+        prm,
+        lam_in=sr.DEFAULT_INJECTION_RATIO,
+        lam_out=sr.DEFAULT_LENGTH_RATIO,
+        t_max=sr.DEFAULT_TAU_MAX,
+        rtol=rtol,
+        atol=rtol * 1e-2,
+    )
 
 
 def bench(n_batch=32, rtol=1e-8):
@@ -40,8 +46,10 @@ def bench(n_batch=32, rtol=1e-8):
     r = simulate_release(3.74 * 1.001, alpha)
     out["simulate_release"] = time.perf_counter() - t0
     print(f"table build                     {out['table_build']:.3f} s")
-    print(f"simulate_release (30 deg, 1.001 p_tr, recorded, max_step 0.01): {out['simulate_release']:.3f} s,"
-          f" {r.n_steps} steps, outcome {r.outcome}, energy residual {r.energy_residual_max:.1e}")
+    print(
+        f"simulate_release (30 deg, 1.001 p_tr, recorded, max_step 0.01): {out['simulate_release']:.3f} s,"
+        f" {r.n_steps} steps, outcome {r.outcome}, energy residual {r.energy_residual_max:.1e}"
+    )
 
     ps = 3.74 * np.geomspace(0.5, 1.5, n_batch)
     t0 = time.perf_counter()
@@ -52,16 +60,22 @@ def bench(n_batch=32, rtol=1e-8):
     t0 = time.perf_counter()
     res = _batch(ps, alpha, rtol)
     out["batched"] = time.perf_counter() - t0
-    print(f"{n_batch} releases one by one        {out['sequential']:.2f} s ({steps} steps,"
-          f" {1e6 * out['sequential'] / steps:.0f} us/step)")
-    print(f"{n_batch} releases as one batch      {out['batched']:.2f} s (longest member {res.n_steps.max()} steps);"
-          f" speed-up x{out['sequential'] / out['batched']:.1f}")
+    print(
+        f"{n_batch} releases one by one        {out['sequential']:.2f} s ({steps} steps,"
+        f" {1e6 * out['sequential'] / steps:.0f} us/step)"
+    )
+    print(
+        f"{n_batch} releases as one batch      {out['batched']:.2f} s (longest member {res.n_steps.max()} steps);"
+        f" speed-up x{out['sequential'] / out['batched']:.1f}"
+    )
 
     t0 = time.perf_counter()
     tr = transition_load(alpha, processes=1, full_output=True)
     out["transition_load"] = time.perf_counter() - t0
-    print(f"transition_load(30 deg), 1 process: {out['transition_load']:.2f} s, p_tr = {tr.p_tr:.4f},"
-          f" {tr.n_releases} releases")
+    print(
+        f"transition_load(30 deg), 1 process: {out['transition_load']:.2f} s, p_tr = {tr.p_tr:.4f},"
+        f" {tr.n_releases} releases"
+    )
     return out
 
 

@@ -369,7 +369,9 @@ def _config_key(cfg):
     return f"{cfg[0]}_{cfg[1]}"
 
 
-def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2)), rounds=3):
+def vector_scaling(
+    env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2), ("async", 1), ("async", 2)), rounds=3
+):
     """Env steps/s (summed over sub-envs) of each vector env configuration.
 
     A configuration is (mode, num_envs) for ``gym.make_vec``, ``mode`` "sync", "async", or
@@ -408,7 +410,10 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
                 w, k = cfg[1], cfg[2]
                 poll = cfg[3] if len(cfg) > 3 else 0.0
                 venv = BatchedSubprocVecEnv(
-                    [functools.partial(_clocked_env, env_id)] * (w * k), n_workers=w, poll_s=poll, step_in_main=mode == "batched_main"
+                    [functools.partial(_clocked_env, env_id)] * (w * k),
+                    n_workers=w,
+                    poll_s=poll,
+                    step_in_main=mode == "batched_main",
                 )
                 n, serial[key], per_round = w * k, k, max(1, n_steps // rounds)
                 space = venv.action_space
@@ -421,14 +426,20 @@ def vector_scaling(env_id, n_steps=200, seed=0, configs=(("sync", 1), ("sync", 2
                     kwargs = dict(vector_kwargs={"worker": spinning_async_worker})
                 n = cfg[1]
                 venv = gym.make_vec(
-                    env_id, num_envs=n, vectorization_mode="sync" if mode == "sync" else "async", wrappers=[_step_clock], **kwargs
+                    env_id,
+                    num_envs=n,
+                    vectorization_mode="sync" if mode == "sync" else "async",
+                    wrappers=[_step_clock],
+                    **kwargs,
                 )
                 serial[key], per_round = (n if mode == "sync" else 1), max(1, n_steps // rounds)
                 space = venv.single_action_space
                 calls[key] = venv.call
             n_total[key] = n
             rng = np.random.default_rng(seed)
-            acts[key] = random_actions(env_id, space, rng, per_round * rounds * n).reshape((rounds, per_round, n) + space.shape)
+            acts[key] = random_actions(env_id, space, rng, per_round * rounds * n).reshape(
+                (rounds, per_round, n) + space.shape
+            )
             if mode in BATCHED_MODES:
                 venv.seed(seed)
                 venv.reset()
@@ -501,18 +512,25 @@ def measure_envs(quick=False, progress=print):
         import stable_baselines3  # noqa: F401  (BatchedSubprocVecEnv is an SB3 VecEnv)
     except ImportError:
         batched = ()
-        notes.append("stable-baselines3 not installed: the batched vector env (softarm_env.sb3) is not measured; "
-                     "async_scaling_2 is Gymnasium's AsyncVectorEnv figure")
+        notes.append(
+            "stable-baselines3 not installed: the batched vector env (softarm_env.sb3) is not measured; "
+            "async_scaling_2 is Gymnasium's AsyncVectorEnv figure"
+        )
     for env_id in scaling_ids:
         configs = (("sync", 1), ("sync", 2), ("async", 1), ("async", 2), ("async_spin", 2)) + batched
         vector[env_id] = vector_scaling(env_id, n_steps=15 if quick else 300, rounds=1 if quick else 3, configs=configs)
         physics_par[env_id] = physics_parallelism(env_id, 0.3 if quick else 1.5)
         if progress:
             progress(
-                "  " + env_id + " vector: "
-                + ", ".join(f"{k} {v['steps_per_s']:.0f}/s (ipc {v['ipc_ms']:.2f} ms)" for k, v in vector[env_id].items())
+                "  "
+                + env_id
+                + " vector: "
+                + ", ".join(
+                    f"{k} {v['steps_per_s']:.0f}/s (ipc {v['ipc_ms']:.2f} ms)" for k, v in vector[env_id].items()
+                )
                 + f"; 2 processes of its raw physics: {physics_par[env_id]:.2f}x"
             )
+
     def scaling(key):
         """Geometric mean over the ids of (configuration ``key``) / (sync, 1), and the per-id ratios."""
         ratios = {e: v[key]["steps_per_s"] / v["sync_1"]["steps_per_s"] for e, v in vector.items()}

@@ -35,7 +35,6 @@ import time
 
 import numpy as np
 
-
 __all__ = [
     "FULL_ELEMENTS",
     "QUICK_ELEMENTS",
@@ -78,7 +77,9 @@ def raw_steps_per_s(arm, nstep=400, warmup=100, repeat=3):
     return nstep / best
 
 
-def accuracy_speed_curve(elements=FULL_ELEMENTS, load_ratios=LOAD_RATIOS, alpha=ALPHA, backend="auto", quick=False, progress=None):
+def accuracy_speed_curve(
+    elements=FULL_ELEMENTS, load_ratios=LOAD_RATIOS, alpha=ALPHA, backend="auto", quick=False, progress=None
+):
     """List of {backend, n_elements, steps_per_s, tip_error, ...} for the installed MuJoCo.
 
     tip_error : max over ``load_ratios`` of |tip - tip_elastica| / l at clamp angle ``alpha``.
@@ -132,7 +133,11 @@ def all_backends_curve(elements=FULL_ELEMENTS, quick=False, progress=None):
     """``accuracy_speed_curve`` of every backend the installed MuJoCo supports, in one list."""
     from ..models import available_backends
 
-    return [row for b in available_backends() for row in accuracy_speed_curve(elements, backend=b, quick=quick, progress=progress)]
+    return [
+        row
+        for b in available_backends()
+        for row in accuracy_speed_curve(elements, backend=b, quick=quick, progress=progress)
+    ]
 
 
 def steps_at_accuracy(curve, backend, tip_error):

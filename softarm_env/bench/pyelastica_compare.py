@@ -156,7 +156,13 @@ class PyElasticaCantilever:
 def shear_rotation_dt(params):
     """2 / omega of the shear–rotation mode, omega^2 = k G A / (rho I): the Verlet bound [s]."""
     g_mod = params.youngs_modulus / (2.0 * (1.0 + POISSON))
-    omega2 = SHEAR_FACTOR * g_mod * params.width * params.thickness / (params.density * params.width * params.thickness**3 / 12.0)
+    omega2 = (
+        SHEAR_FACTOR
+        * g_mod
+        * params.width
+        * params.thickness
+        / (params.density * params.width * params.thickness**3 / 12.0)
+    )
     return 2.0 / math.sqrt(omega2)
 
 
@@ -301,7 +307,7 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
         ours = settle_mujoco(r, periods=3.0 if quick else 12.0)
         pe_rows = []
         chosen = None
-        for n in ((10,) if quick else ladder):
+        for n in (10,) if quick else ladder:
             p = ArmParams.from_load_ratio(r, preset=PRESET)
             dt = 0.9 * shear_rotation_dt(p) if quick else largest_stable_dt(r, n)
             # Near the bound the instability grows slowly, so a step that passed the probe can
@@ -316,13 +322,17 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
                 raise RuntimeError(f"PyElastica unstable at every time step tried ({case}, N = {n})")
             pe_rows.append(row)
             if progress:
-                progress(f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  {row['cpu_per_sim_s']:.3g} s/sim s")
+                progress(
+                    f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  {row['cpu_per_sim_s']:.3g} s/sim s"
+                )
             if row["tip_error"] <= TOLERANCE:
                 chosen = row
                 break
         if chosen is None:
             chosen = pe_rows[-1]
-            notes.append(f"{case}: PyElastica missed 1 % up to {chosen['n_elements']} elements; its finest count is used")
+            notes.append(
+                f"{case}: PyElastica missed 1 % up to {chosen['n_elements']} elements; its finest count is used"
+            )
         ours_min = None
         if not quick:
             for n in mujoco_ladder:
@@ -330,10 +340,14 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
                 if row["tip_error"] <= TOLERANCE:
                     ours_min = row
                     break
-        results[case] = dict(load_ratio=r, ours_default=ours, ours_min_elements=ours_min, pyelastica=chosen, pyelastica_ladder=pe_rows)
+        results[case] = dict(
+            load_ratio=r, ours_default=ours, ours_min_elements=ours_min, pyelastica=chosen, pyelastica_ladder=pe_rows
+        )
         speedups[case] = chosen["cpu_per_sim_s"] / ours["cpu_per_sim_s"]
         if progress:
-            progress(f"  {case}: ours {ours['cpu_per_sim_s']:.3g} s/sim s (N={ours['n_elements']}, err {ours['tip_error']:.4f} l), speedup {speedups[case]:.1f}x")
+            progress(
+                f"  {case}: ours {ours['cpu_per_sim_s']:.3g} s/sim s (N={ours['n_elements']}, err {ours['tip_error']:.4f} l), speedup {speedups[case]:.1f}x"
+            )
     if quick:
         notes.append("quick mode: PyElastica at 10 elements, estimated time step, short runs (a smoke test)")
     return results, speedups, notes

@@ -55,7 +55,9 @@ def format_table(result):
     lines = []
     meta = result.get("meta", {})
     lines.append(f"softarm bench ({'quick' if meta.get('quick') else 'full'}) — {meta.get('machine', '')}")
-    lines.append(f"load average {_fmt(meta.get('load_average_start'))} -> {_fmt(meta.get('load_average_end'))} on {meta.get('cpus')} cores")
+    lines.append(
+        f"load average {_fmt(meta.get('load_average_start'))} -> {_fmt(meta.get('load_average_end'))} on {meta.get('cpus')} cores"
+    )
     lines.append("")
     lines.append("Physics: raw mj_step rate and static tip error (alpha = pi/2, P/Pcr = 0.5 and 3, max)")
     lines.append(f"  {'backend':8s} {'N':>4s} {'steps/CPUs':>10s} {'x realtime':>11s} {'tip err / l':>12s}")
@@ -73,7 +75,9 @@ def format_table(result):
         lines.append(f"  note: {note}")
     lines.append("")
     lines.append("Environments")
-    lines.append("  (steps/s: wall clock, gym.make env, resets included; ms: CPU time per env step, env.step vs its raw mj_step calls)")
+    lines.append(
+        "  (steps/s: wall clock, gym.make env, resets included; ms: CPU time per env step, env.step vs its raw mj_step calls)"
+    )
     lines.append(f"  {'id':20s} {'steps/s':>9s} {'env ms':>8s} {'raw ms':>8s} {'overhead':>9s} {'elastica':>9s}")
     for env_id, d in result.get("env_details", {}).items():
         lines.append(
@@ -81,27 +85,42 @@ def format_table(result):
             f"{d['overhead_ratio']:9.3f} {100 * d['elastica_fraction']:8.2f}%"
         )
     for env_id, ratio in result.get("env_speedup_over_flex", {}).items():
-        lines.append(f"  {env_id} over its -v0 twin: {ratio:.2f}x ({result['env_steps_per_s_flex'][env_id]:.0f} steps/s on -v0)")
+        lines.append(
+            f"  {env_id} over its -v0 twin: {ratio:.2f}x ({result['env_steps_per_s_flex'][env_id]:.0f} steps/s on -v0)"
+        )
     for env_id, v in result.get("vector", {}).items():
         lines.append(f"  {env_id} vectorised: " + ", ".join(f"{k} {d['steps_per_s']:.0f}/s" for k, d in v.items()))
         if all("ipc_ms" in d for d in v.values()):
             lines.append(
                 "    env.step in its process (ms wall/CPU) and the rest of a vector step (ms): "
-                + ", ".join(f"{k} {d['worker_step_ms']:.2f}/{d['worker_step_cpu_ms']:.2f} + {d['ipc_ms']:.2f}" for k, d in v.items())
+                + ", ".join(
+                    f"{k} {d['worker_step_ms']:.2f}/{d['worker_step_cpu_ms']:.2f} + {d['ipc_ms']:.2f}"
+                    for k, d in v.items()
+                )
             )
     if "async_scaling_2" in result:
         cfg = result.get("async_scaling_2_config", "async_2")
         lines.append(f"  async scaling, 2 workers over 1 plain env ({cfg}): {result['async_scaling_2']:.2f}x")
     if "batched_subprocess_scaling_2" in result:
-        lines.append(f"  the same with both blocks in worker processes (the main process waiting): {result['batched_subprocess_scaling_2']:.2f}x")
+        lines.append(
+            f"  the same with both blocks in worker processes (the main process waiting): {result['batched_subprocess_scaling_2']:.2f}x"
+        )
     if "gym_async_scaling_2" in result:
-        lines.append(f"  Gymnasium AsyncVectorEnv, 2 workers of 1 env each, over 1 plain env: {result['gym_async_scaling_2']:.2f}x")
+        lines.append(
+            f"  Gymnasium AsyncVectorEnv, 2 workers of 1 env each, over 1 plain env: {result['gym_async_scaling_2']:.2f}x"
+        )
     for key in [k for k in result if k.startswith("batched_scaling_")]:
-        lines.append(f"  the project's vector env with 1 worker ({key[len('batched_scaling_'):]}) over 1 plain env: {result[key]:.2f}x")
+        lines.append(
+            f"  the project's vector env with 1 worker ({key[len('batched_scaling_') :]}) over 1 plain env: {result[key]:.2f}x"
+        )
     if "async_spin_scaling_2" in result:
-        lines.append(f"  the same with workers that poll before blocking (async_spin): {result['async_spin_scaling_2']:.2f}x")
+        lines.append(
+            f"  the same with workers that poll before blocking (async_spin): {result['async_spin_scaling_2']:.2f}x"
+        )
     if "machine_parallelism_2" in result:
-        lines.append(f"  machine parallelism at the time (2 busy processes over 1): {result['machine_parallelism_2']:.2f}x")
+        lines.append(
+            f"  machine parallelism at the time (2 busy processes over 1): {result['machine_parallelism_2']:.2f}x"
+        )
     for env_id, x in result.get("physics_parallelism_2", {}).items():
         lines.append(f"  {env_id}: 2 processes of its raw physics over 1 (the ceiling of its scaling): {x:.2f}x")
     for note in result.get("env_notes", []):
@@ -111,15 +130,21 @@ def format_table(result):
         lines.append("")
         lines.append(f"Batch sweep ({b['batch']} load ratios x {b['nstep']} steps, N = {b['n_elements']}):")
         lines.append("  " + ", ".join(f"{k} {v:.0f} steps/s" for k, v in b["steps_per_s"].items()))
-        lines.append(f"  rollout (2 threads) over Python loop {b['rollout_2_over_loop']:.2f}x, 2 threads over 1 {b['rollout_2_over_rollout_1']:.2f}x")
-        lines.append(f"  rollout completed {b['rollout_completed_steps']} of {b['nstep']} steps; largest state difference to the loop {b['max_state_difference']:.1e}")
+        lines.append(
+            f"  rollout (2 threads) over Python loop {b['rollout_2_over_loop']:.2f}x, 2 threads over 1 {b['rollout_2_over_rollout_1']:.2f}x"
+        )
+        lines.append(
+            f"  rollout completed {b['rollout_completed_steps']} of {b['nstep']} steps; largest state difference to the loop {b['max_state_difference']:.1e}"
+        )
     for note in result.get("batch_notes", []):
         lines.append(f"  note: {note}")
     pe = result.get("pyelastica", {})
     if pe:
         lines.append("")
         lines.append("PyElastica side by side (short PC preset, alpha = pi/2; CPU s per simulated s at <= 1 % of l)")
-        lines.append(f"  {'case':10s} {'ours N':>6s} {'ours s/s':>9s} {'err':>8s} {'PyE N':>6s} {'PyE dt':>9s} {'PyE s/s':>9s} {'err':>8s} {'speedup':>8s}")
+        lines.append(
+            f"  {'case':10s} {'ours N':>6s} {'ours s/s':>9s} {'err':>8s} {'PyE N':>6s} {'PyE dt':>9s} {'PyE s/s':>9s} {'err':>8s} {'speedup':>8s}"
+        )
         for case, d in pe.items():
             o, q = d["ours_default"], d["pyelastica"]
             lines.append(
@@ -171,8 +196,19 @@ def plot_accuracy_speed(result, path):
     first = True
     for case, d in pe.items():
         for r in d.get("pyelastica_ladder", []):
-            ax.loglog(1.0 / r["cpu_per_sim_s"], r["tip_error"], "kx", label="PyElastica (largest stable dt)" if first else None)
-            ax.annotate(f"N={r['n_elements']} {case}", (1.0 / r["cpu_per_sim_s"], r["tip_error"]), textcoords="offset points", xytext=(4, -9), fontsize=7)
+            ax.loglog(
+                1.0 / r["cpu_per_sim_s"],
+                r["tip_error"],
+                "kx",
+                label="PyElastica (largest stable dt)" if first else None,
+            )
+            ax.annotate(
+                f"N={r['n_elements']} {case}",
+                (1.0 / r["cpu_per_sim_s"], r["tip_error"]),
+                textcoords="offset points",
+                xytext=(4, -9),
+                fontsize=7,
+            )
             first = False
     ax.axhline(0.01, color="grey", ls="--", lw=0.8)
     ax.text(ax.get_xlim()[0] if ax.get_xlim()[0] > 0 else 1e-2, 0.0105, "1 % of l", fontsize=7, color="grey")

@@ -40,8 +40,9 @@ def equal_accuracy_speedups(curve, tip_error=EQUAL_ACCURACY):
 PARTS = ("physics", "batch", "pyelastica", "envs")
 
 
-def run_bench(json_path: str | None = None, quick: bool = False, *, plot_path: str | None = None, parts=PARTS,
-              progress=print) -> dict:
+def run_bench(
+    json_path: str | None = None, quick: bool = False, *, plot_path: str | None = None, parts=PARTS, progress=print
+) -> dict:
     """Run the benchmark, print its table, write the JSON (if ``json_path``) and return the result.
 
     Binding keys: env_steps_per_s, env_overhead_ratio, elastica_fraction {v1 env id: float};

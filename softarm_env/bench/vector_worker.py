@@ -50,4 +50,6 @@ class SpinningPipe:
 
 def spinning_async_worker(index, env_fn, pipe, parent_pipe, shared_memory, error_queue, autoreset_mode, semaphore=None):
     """Gymnasium's ``_async_worker`` reading its commands through a :class:`SpinningPipe`."""
-    return _async_worker(index, env_fn, SpinningPipe(pipe), parent_pipe, shared_memory, error_queue, autoreset_mode, semaphore)
+    return _async_worker(
+        index, env_fn, SpinningPipe(pipe), parent_pipe, shared_memory, error_queue, autoreset_mode, semaphore
+    )

@@ -26,7 +26,17 @@ from .reach import (
     reach_extrema,
     reaching_arm,
 )
-from .sleeve import configurational_force, sleeve_equilibrium_load, simulate_release, simulate_release_physical, transition_load, transition_loads, lowest_ejecting_load, release_map, ReleaseResult  # noqa: E501
+from .sleeve import (  # noqa: E501
+    ReleaseResult,
+    configurational_force,
+    lowest_ejecting_load,
+    release_map,
+    simulate_release,
+    simulate_release_physical,
+    sleeve_equilibrium_load,
+    transition_load,
+    transition_loads,
+)
 
 __all__ = [
     "BranchState",

@@ -96,7 +96,9 @@ def _fused(omega, psi):
         d = np.where(sn > 0.0, 2.0 * s4 * s4 + ch * cn * cn / (1.0 + sn), 1.0 - ch * sn)
     d = np.clip(d, 0.0, 2.0)
     alpha = 4.0 * np.arcsin(np.sqrt(0.5 * d))
-    slope = (sh * sn + cn * (dn * (E - E0 - m1 * omega) + m * sn * cn) / sh) / np.sqrt(np.maximum(d * (2.0 - d), 1e-300))
+    slope = (sh * sn + cn * (dn * (E - E0 - m1 * omega) + m * sn * cn) / sh) / np.sqrt(
+        np.maximum(d * (2.0 - d), 1e-300)
+    )
     return alpha, slope, 2.0 * ch * cn / omega, (2.0 * E - K - 2.0 * E0 + u0) / omega
 
 

@@ -150,7 +150,9 @@ def radial_reach(load_ratio, phi) -> RadialReach:
     phi = real("phi", phi, 0.0, top)
     out = _radial_reach(r, phi)
     if out is None:
-        raise ValueError(f"phi must lie in [0, {top!r}] rad for load_ratio = {r} (the stable tip never reaches {phi!r})")
+        raise ValueError(
+            f"phi must lie in [0, {top!r}] rad for load_ratio = {r} (the stable tip never reaches {phi!r})"
+        )
     return out
 
 
@@ -344,7 +346,9 @@ def reaching_arm(phi, radius, arm_range) -> ReachingArm:
         # The band of lengths that reach can be narrower than the grid (points near r_max): refine the maximum.
         i = int(np.argmax(rho))
         left, right = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-        res = optimize.minimize_scalar(lambda a: -reach(a)[0], bounds=(left, right), method="bounded", options={"xatol": 1e-10})
+        res = optimize.minimize_scalar(
+            lambda a: -reach(a)[0], bounds=(left, right), method="bounded", options={"xatol": 1e-10}
+        )
         peak = float(res.x)
         reached = reach(peak)[0] >= radius
         arm = float(optimize.brentq(lambda a: reach(a)[0] - radius, left, peak, xtol=1e-10)) if reached else peak

@@ -26,15 +26,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import sleeve_release as _sr
+from ._checks import flag, real
 from .sleeve_release import (
     DEFAULT_DAMPING_RATIO,
     DEFAULT_INJECTION_RATIO,
     DEFAULT_LENGTH_RATIO,
     DEFAULT_TAU_MAX,
     ENERGY_TOLERANCE,
+    MIN_LOAD,
+    check_release_settings,
 )
-from ._checks import flag, real
-from .sleeve_release import MIN_LOAD, check_release_settings
 from .sleeve_static import configurational_force, sleeve_equilibrium_load
 
 OUTCOMES = {_sr.INJECTED: "injection", _sr.LENGTH_OUT: "ejection", _sr.FOLD: "ejection", _sr.TIME_OUT: "undecided"}
@@ -96,8 +97,15 @@ def _check_release_args(p, alpha, damping_ratio, length_ratio, tau_max, injectio
 def _run_one(prm, *, lam_in, lam_out, t_max, max_step, rtol, switching, T, ell0, g):
     """Integrate one release with units (prm) and return the dimensionless ReleaseResult pieces."""
     res = _sr.integrate_batch(
-        prm, lam_in=lam_in, lam_out=lam_out, t_max=t_max, max_step=max_step, rtol=rtol,
-        atol=rtol * 1e-2, record=True, switching=switching,
+        prm,
+        lam_in=lam_in,
+        lam_out=lam_out,
+        t_max=t_max,
+        max_step=max_step,
+        rtol=rtol,
+        atol=rtol * 1e-2,
+        record=True,
+        switching=switching,
     )
     t, Y, large = res.records[0]
     ell, rate, fx, fy = _sr.observables(Y, prm.take(np.zeros(len(t), dtype=int)), large)
@@ -184,8 +192,18 @@ def simulate_release(
     small_displacement_regime = flag("small_displacement_regime", small_displacement_regime)
     one = np.ones(1)
     prm = _sr._Params(one / p, one, one, np.cos(alpha) * one, np.sin(alpha) * one, zeta * one)
-    out = _run_one(prm, lam_in=lin, lam_out=lout, t_max=tmax, max_step=max_step, rtol=rtol,
-                   switching=small_displacement_regime, T=1.0, ell0=1.0, g=1.0)
+    out = _run_one(
+        prm,
+        lam_in=lin,
+        lam_out=lout,
+        t_max=tmax,
+        max_step=max_step,
+        rtol=rtol,
+        switching=small_displacement_regime,
+        T=1.0,
+        ell0=1.0,
+        g=1.0,
+    )
     return ReleaseResult(p=p, alpha=alpha, damping_ratio=zeta, **out)
 
 
@@ -216,7 +234,11 @@ def simulate_release_physical(
     B = real("bending_stiffness", bending_stiffness, 0.0, math.inf, low_open=True)
     ell0 = real("initial_length", initial_length, 0.0, math.inf, low_open=True)
     T = np.sqrt(ell0 / g)
-    l_tot = DEFAULT_LENGTH_RATIO * ell0 if total_length is None else real("total_length", total_length, ell0, math.inf, low_open=True)
+    l_tot = (
+        DEFAULT_LENGTH_RATIO * ell0
+        if total_length is None
+        else real("total_length", total_length, ell0, math.inf, low_open=True)
+    )
     t_max = DEFAULT_TAU_MAX * T if t_max is None else real("t_max", t_max, 0.0, math.inf, low_open=True)
     max_step = 0.01 * T if max_step is None else real("max_step", max_step, 0.0, math.inf, low_open=True)
     p = m * g * ell0**2 / B
@@ -225,8 +247,18 @@ def simulate_release_physical(
     )
     one = np.ones(1)
     prm = _sr._Params(B / m * one, g * one, ell0 * one, np.cos(alpha) * one, np.sin(alpha) * one, zeta * one)
-    out = _run_one(prm, lam_in=lin, lam_out=lout, t_max=float(t_max), max_step=float(max_step), rtol=rtol,
-                   switching=True, T=T, ell0=ell0, g=g)
+    out = _run_one(
+        prm,
+        lam_in=lin,
+        lam_out=lout,
+        t_max=float(t_max),
+        max_step=float(max_step),
+        rtol=rtol,
+        switching=True,
+        T=T,
+        ell0=ell0,
+        g=g,
+    )
     return ReleaseResult(p=p, alpha=alpha, damping_ratio=zeta, **out)
 
 

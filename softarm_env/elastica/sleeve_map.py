@@ -30,9 +30,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import sleeve_release as _sr
-from .sleeve_release import DEFAULT_DAMPING_RATIO, DEFAULT_INJECTION_RATIO, DEFAULT_LENGTH_RATIO, DEFAULT_TAU_MAX
 from ._checks import flag, integer, real, reals
-from .sleeve_release import MIN_LOAD, check_release_settings
+from .sleeve_release import (
+    DEFAULT_DAMPING_RATIO,
+    DEFAULT_INJECTION_RATIO,
+    DEFAULT_LENGTH_RATIO,
+    DEFAULT_TAU_MAX,
+    MIN_LOAD,
+    check_release_settings,
+)
 from .sleeve_static import sleeve_equilibrium_load
 
 # A batch smaller than this runs in-process: the pool's start-up costs more than it saves.
@@ -48,9 +54,19 @@ def _chunk_codes(args):
     return res.termination, res.energy_residual_max
 
 
-def release_codes(ps, alphas, damping_ratio, *, length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                  injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=False, desc="releases",
-                  rtol=1e-8):
+def release_codes(
+    ps,
+    alphas,
+    damping_ratio,
+    *,
+    length_ratio=DEFAULT_LENGTH_RATIO,
+    tau_max=DEFAULT_TAU_MAX,
+    injection_ratio=DEFAULT_INJECTION_RATIO,
+    processes=None,
+    progress=False,
+    desc="releases",
+    rtol=1e-8,
+):
     """Termination codes and energy residuals of releases at paired (p, alpha) arrays.
 
     ``rtol`` is the integrator's relative tolerance: 1e-8 gives the same p_tr at 15-60 deg as 1e-9
@@ -112,9 +128,18 @@ class ReleaseMap:
     energy_residual_max: np.ndarray
 
 
-def release_map(alphas, ps, damping_ratio=DEFAULT_DAMPING_RATIO, *, length_ratio=DEFAULT_LENGTH_RATIO,
-                tau_max=DEFAULT_TAU_MAX, injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=True,
-                integration_rtol=1e-8):
+def release_map(
+    alphas,
+    ps,
+    damping_ratio=DEFAULT_DAMPING_RATIO,
+    *,
+    length_ratio=DEFAULT_LENGTH_RATIO,
+    tau_max=DEFAULT_TAU_MAX,
+    injection_ratio=DEFAULT_INJECTION_RATIO,
+    processes=None,
+    progress=True,
+    integration_rtol=1e-8,
+):
     r"""Injection/ejection outcome of the sudden release over a grid (thesis Fig. 13.3).
 
     Parameters
@@ -137,9 +162,18 @@ def release_map(alphas, ps, damping_ratio=DEFAULT_DAMPING_RATIO, *, length_ratio
     processes = _check_processes(processes)
     progress = flag("progress", progress)
     A, P = np.meshgrid(alphas, ps, indexing="ij")
-    codes, resid = release_codes(P, A, zeta, length_ratio=length_ratio, tau_max=tau_max,
-                                 injection_ratio=injection_ratio, processes=processes, progress=progress,
-                                 desc="release map", rtol=integration_rtol)
+    codes, resid = release_codes(
+        P,
+        A,
+        zeta,
+        length_ratio=length_ratio,
+        tau_max=tau_max,
+        injection_ratio=injection_ratio,
+        processes=processes,
+        progress=progress,
+        desc="release map",
+        rtol=integration_rtol,
+    )
     codes = codes.reshape(A.shape)
     return ReleaseMap(alphas, ps, zeta, _ejects(codes), codes, resid.reshape(A.shape))
 
@@ -243,9 +277,18 @@ def _drive(searches, alphas, zeta, kw):
     return results
 
 
-def transition_loads(alphas, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, scan_step=0.0025,
-                     length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                     injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, integration_rtol=1e-8):
+def transition_loads(
+    alphas,
+    damping_ratio=DEFAULT_DAMPING_RATIO,
+    *,
+    rtol=5e-4,
+    scan_step=0.0025,
+    length_ratio=DEFAULT_LENGTH_RATIO,
+    tau_max=DEFAULT_TAU_MAX,
+    injection_ratio=DEFAULT_INJECTION_RATIO,
+    processes=None,
+    integration_rtol=1e-8,
+):
     """:func:`transition_load` at several inclinations at once (their releases share batches).
 
     Returns a list of :class:`TransitionResult`, one per alpha.
@@ -257,16 +300,30 @@ def transition_loads(alphas, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, 
     scan_step = real("scan_step", scan_step, 0.0, 0.1, low_open=True)
     check_release_settings(length_ratio, tau_max, injection_ratio, integration_rtol)
     processes = _check_processes(processes)
-    kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
-              rtol=integration_rtol)
+    kw = dict(
+        length_ratio=length_ratio,
+        tau_max=tau_max,
+        injection_ratio=injection_ratio,
+        processes=processes,
+        rtol=integration_rtol,
+    )
     searches = [_transition_search(a, zeta, rtol, scan_step) for a, _ in checked]
     return _drive(searches, [a for a, _ in checked], zeta, kw)
 
 
-def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, scan_step=0.0025,
-                    length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                    injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, full_output=False,
-                    integration_rtol=1e-8):
+def transition_load(
+    alpha,
+    damping_ratio=DEFAULT_DAMPING_RATIO,
+    *,
+    rtol=5e-4,
+    scan_step=0.0025,
+    length_ratio=DEFAULT_LENGTH_RATIO,
+    tau_max=DEFAULT_TAU_MAX,
+    injection_ratio=DEFAULT_INJECTION_RATIO,
+    processes=None,
+    full_output=False,
+    integration_rtol=1e-8,
+):
     r"""Transition load p_tr(alpha): above it every sudden release ejects (thesis ch. 13, eq. 13.3).
 
     Algorithm in the module docstring (coarse grid, fine downward-safe scan, bisection of eqs.
@@ -286,16 +343,35 @@ def transition_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, rtol=5e-4, sc
     integration_rtol : relative tolerance of the time integration of each release.
     """
     alpha, zeta = _check_alpha_zeta(alpha, damping_ratio)
-    (res,) = transition_loads([alpha], zeta, rtol=rtol, scan_step=scan_step, length_ratio=length_ratio,
-                              tau_max=tau_max, injection_ratio=injection_ratio, processes=processes,
-                              integration_rtol=integration_rtol)
+    (res,) = transition_loads(
+        [alpha],
+        zeta,
+        rtol=rtol,
+        scan_step=scan_step,
+        length_ratio=length_ratio,
+        tau_max=tau_max,
+        injection_ratio=injection_ratio,
+        processes=processes,
+        integration_rtol=integration_rtol,
+    )
     return res if full_output else res.p_tr
 
 
-def lowest_ejecting_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, p_min=None, p_max=None, rtol=5e-4,
-                         scan_step=0.0025, length_ratio=DEFAULT_LENGTH_RATIO, tau_max=DEFAULT_TAU_MAX,
-                         injection_ratio=DEFAULT_INJECTION_RATIO, processes=None, progress=False,
-                         integration_rtol=1e-8):
+def lowest_ejecting_load(
+    alpha,
+    damping_ratio=DEFAULT_DAMPING_RATIO,
+    *,
+    p_min=None,
+    p_max=None,
+    rtol=5e-4,
+    scan_step=0.0025,
+    length_ratio=DEFAULT_LENGTH_RATIO,
+    tau_max=DEFAULT_TAU_MAX,
+    injection_ratio=DEFAULT_INJECTION_RATIO,
+    processes=None,
+    progress=False,
+    integration_rtol=1e-8,
+):
     r"""Lowest load that ejects, found by an upward scan of [p_min, p_max] and bisection of its edge.
 
     Below p_tr this is the lower edge of the first ejection window (at 15 and 20 degrees it lies well
@@ -316,8 +392,9 @@ def lowest_ejecting_load(alpha, damping_ratio=DEFAULT_DAMPING_RATIO, *, p_min=No
         return 0.0
     kw = dict(length_ratio=length_ratio, tau_max=tau_max, injection_ratio=injection_ratio, processes=processes)
     if p_max is None:
-        p_max = transition_load(alpha, zeta, rtol=rtol, scan_step=scan_step, integration_rtol=integration_rtol,
-                                **kw) * (1.0 + scan_step)
+        p_max = transition_load(
+            alpha, zeta, rtol=rtol, scan_step=scan_step, integration_rtol=integration_rtol, **kw
+        ) * (1.0 + scan_step)
     kw["rtol"] = integration_rtol
     if p_min is None:
         p_min = max(0.5 * sleeve_equilibrium_load(alpha), 0.01)

@@ -191,7 +191,7 @@ class BranchTipGrid:
         return (-x if alpha < 0.0 else x), y
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def branch_tip_grid():
     """The process-wide :class:`BranchTipGrid` (built on first use)."""
     return BranchTipGrid()
@@ -378,7 +378,9 @@ class BranchSurface:
         rl[0] = 1e-8  # the fast path's smallest load ratio (the straight rod)
         cl = np.linspace(0.0, 1.0, cls._LOW_COLS)
         al = math.pi * (1.0 - (1.0 - cl) ** 3)
-        sl = stable_branch_state(np.broadcast_to(rl[:, None], (rl.size, cl.size)), np.broadcast_to(al[None, :], (rl.size, cl.size)))
+        sl = stable_branch_state(
+            np.broadcast_to(rl[:, None], (rl.size, cl.size)), np.broadcast_to(al[None, :], (rl.size, cl.size))
+        )
         return st.x.tolist(), st.y.tolist(), a_s.tolist(), sl.x.tolist(), sl.y.tolist()
 
     @staticmethod
@@ -440,11 +442,13 @@ def _surface_cache_path():
         os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "softarm_env"
     )
     s = BranchSurface
-    key = repr((s.HIGH_LOW, s.LOW_HIGH, s.FOLD_BAND, s._HIGH_ROWS, s._HIGH_COLS, s._LOW_ROWS, s._LOW_COLS, MAX_LOAD_RATIO))
+    key = repr(
+        (s.HIGH_LOW, s.LOW_HIGH, s.FOLD_BAND, s._HIGH_ROWS, s._HIGH_COLS, s._LOW_ROWS, s._LOW_COLS, MAX_LOAD_RATIO)
+    )
     return pathlib.Path(root) / f"branch_surface_{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz", key
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def branch_surface():
     """The process-wide :class:`BranchSurface`: its values from the disk cache, else computed (seconds) and stored."""
     import os
@@ -520,7 +524,9 @@ class EquilibriumLoadTable:
 
         t_max = math.sqrt(0.5 * math.pi)
         t = np.linspace(0.0, t_max, n)
-        self._vals = [sleeve_equilibrium_load(min(max(0.5 * math.pi - float(v) * float(v), 0.0), 0.5 * math.pi)) for v in t]
+        self._vals = [
+            sleeve_equilibrium_load(min(max(0.5 * math.pi - float(v) * float(v), 0.0), 0.5 * math.pi)) for v in t
+        ]
         self._vals[0] = 0.0
         self._scale = (n - 1) / t_max
         self._n = n
@@ -534,7 +540,7 @@ class EquilibriumLoadTable:
         return max(w0 * v[i] + w1 * v[i + 1] + w2 * v[i + 2] + w3 * v[i + 3], 0.0)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def equilibrium_load_table():
     """The process-wide :class:`EquilibriumLoadTable`."""
     return EquilibriumLoadTable()

@@ -139,53 +139,88 @@ SHARED_PARAMS = {
     p.name: p
     for p in (
         Param(
-            "backend", "str", None, "-",
+            "backend",
+            "str",
+            None,
+            "-",
             'rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), '
             '"chain", "flex" or "cable"',
             check=_check_backend,
         ),
         Param(
-            "sleeve", "str", None, "-",
+            "sleeve",
+            "str",
+            None,
+            "-",
             'sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) '
             'or "rollers" (the roller device of thesis ch. 14)',
-            kind="choice", choices=(None, "ideal", "rollers"),
+            kind="choice",
+            choices=(None, "ideal", "rollers"),
         ),
         Param("frame_skip", "int", 10, "-", "physics steps per control step", kind="int", low=1, high=10_000),
         Param("timestep", "float", 0.002, "s", "physics step", kind="float", low=0.0, high=0.05, low_open=True),
         Param(
-            "synchronous_observation", "bool", False, "-",
+            "synchronous_observation",
+            "bool",
+            False,
+            "-",
             "read the tip position and velocity at the state after the last physics step, and the elastica "
             "features of Reach and Sleeve from tables (``softarm_env.elastica.tables.BranchSurface``, error "
             "< 2e-5 l) (False: the sensors of the state before it and exact elastica solves, as -v0)",
             kind="bool",
         ),
         Param(
-            "render_mode", "str", None, "-",
+            "render_mode",
+            "str",
+            None,
+            "-",
             'None, "human", "rgb_array", "depth_array" or (Gymnasium >= 1.1) "rgbd_tuple"',
-            kind="choice", choices=(None,) + RENDER_MODES,
+            kind="choice",
+            choices=(None,) + RENDER_MODES,
         ),
         Param("width", "int", 480, "px", "render width", kind="int", low=MIN_RENDER_SIZE, high=MAX_RENDER_SIZE),
         Param("height", "int", 480, "px", "render height", kind="int", low=MIN_RENDER_SIZE, high=MAX_RENDER_SIZE),
         # camera_name and camera_id are checked against the model's cameras
         Param(
-            "camera_name", "str", "side", "-",
+            "camera_name",
+            "str",
+            "side",
+            "-",
             '"side" (fixed), "track" (follows the tip mass) or None (the free camera of `default_camera_config`)',
         ),
-        Param("camera_id", "int", None, "-", "camera index (-1: the free camera); when given it replaces `camera_name`"),
         Param(
-            "default_camera_config", "dict", None, "-",
+            "camera_id", "int", None, "-", "camera index (-1: the free camera); when given it replaces `camera_name`"
+        ),
+        Param(
+            "default_camera_config",
+            "dict",
+            None,
+            "-",
             "attributes of the renderer's ``mujoco.MjvCamera`` (distance, elevation, lookat, ...), as in "
             "Gymnasium's MujocoEnv; they place the free camera (camera_name=None or camera_id=-1)",
             check=lambda name, value: _check_camera_config(value),
         ),
         Param("max_geom", "int", 1000, "-", "most geoms rendered", kind="int", low=1, high=1_000_000),
         Param(
-            "visual_options", "dict", None, "-", "``{mujoco.mjtVisFlag: bool}`` render flags",
+            "visual_options",
+            "dict",
+            None,
+            "-",
+            "``{mujoco.mjtVisFlag: bool}`` render flags",
             check=lambda name, value: _check_visual_options(value),
         ),
     )
 }
-_RENDER_GROUP = ("render_mode", "width", "height", "camera_name", "camera_id", "default_camera_config", "max_geom", "visual_options")
+_RENDER_GROUP = (
+    "render_mode",
+    "width",
+    "height",
+    "camera_name",
+    "camera_id",
+    "default_camera_config",
+    "max_geom",
+    "visual_options",
+)
 #: The shared arguments :meth:`SoftArmEnv._init_base` checks and uses.
 BASE_KWARGS = ("frame_skip", "synchronous_observation") + _RENDER_GROUP
 
@@ -408,7 +443,9 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
             if any(s in msg.lower() for s in ("gl", "context", "display", "egl", "osmesa")) or isinstance(
                 err, (ImportError, AttributeError, OSError)
             ):
-                raise RuntimeError(f"rendering with render_mode={self.render_mode!r} failed ({err}): {OSMESA_HINT}") from err
+                raise RuntimeError(
+                    f"rendering with render_mode={self.render_mode!r} failed ({err}): {OSMESA_HINT}"
+                ) from err
             raise
 
     # --- helpers for subclasses --------------------------------------------------------------------

@@ -330,7 +330,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
         if "wind_up_angle" in options:
             r = out.get("load_ratio", self._load_ratio_range[1])
             top = 1.5 * self._snap_angle(r) if r > 1.0 else 1.5 * math.pi
-            out["wind_up_angle"] = check_number("options['wind_up_angle']", options["wind_up_angle"], 0.0, top, high_open=True)
+            out["wind_up_angle"] = check_number(
+                "options['wind_up_angle']", options["wind_up_angle"], 0.0, top, high_open=True
+            )
         return out
 
     def _reset_task(self):

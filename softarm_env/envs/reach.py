@@ -257,7 +257,13 @@ class SoftArmReachEnv(SoftArmEnv):
     """
 
     _reward_keys = (
-        "reward_distance", "reward_shaping", "reward_proximity", "reward_settle", "reward_length", "reward_ctrl", "reward_success"
+        "reward_distance",
+        "reward_shaping",
+        "reward_proximity",
+        "reward_settle",
+        "reward_length",
+        "reward_ctrl",
+        "reward_success",
     )
 
     def __init__(
@@ -318,7 +324,9 @@ class SoftArmReachEnv(SoftArmEnv):
         self._margin = check_number("optimal_margin", optimal_margin, 0.0, 0.5)
         self._tol = check_number("success_tolerance", success_tolerance, 0.0, low_open=True)
         self._v_tol = check_number("success_speed", success_speed, 0.0, low_open=True)
-        self._precision_tol = self._tol  # fixed: a curriculum (set_success_tolerance) changes only the success condition
+        self._precision_tol = (
+            self._tol
+        )  # fixed: a curriculum (set_success_tolerance) changes only the success condition
         if not isinstance(terminate_on_success, (bool, np.bool_)):
             raise ValueError(f"terminate_on_success must be True or False, got {terminate_on_success!r}")
         self._terminate_on_success = bool(terminate_on_success)
@@ -458,7 +466,7 @@ class SoftArmReachEnv(SoftArmEnv):
 
     @property
     def action_mode(self):
-        """"velocity" or "setpoint" (see Action Space)."""
+        """ "velocity" or "setpoint" (see Action Space)."""
         return "setpoint" if self._setpoint else "velocity"
 
     @property
@@ -536,7 +544,9 @@ class SoftArmReachEnv(SoftArmEnv):
             try:
                 alpha, ell = value
             except (TypeError, ValueError):
-                raise ValueError(f"options['target_configuration'] must be a pair (alpha [rad], l [m]), got {value!r}") from None
+                raise ValueError(
+                    f"options['target_configuration'] must be a pair (alpha [rad], l [m]), got {value!r}"
+                ) from None
             ell = check_number("options['target_configuration'][1]", ell, l_min, l_max)
             a_max = min(self._snap_angle(self.load_ratio_at(ell)), math.pi)
             alpha = check_number("options['target_configuration'][0]", alpha, -a_max, a_max)
@@ -547,7 +557,9 @@ class SoftArmReachEnv(SoftArmEnv):
             lo, hi = self._phi_range
             phi = check_number("options['target_direction']", options["target_direction"], -hi, hi)
             if abs(phi) < lo:
-                raise ValueError(f"options['target_direction'] must have |phi| in optimal_phi_range {self._phi_range!r} rad, got {phi!r}")
+                raise ValueError(
+                    f"options['target_direction'] must have |phi| in optimal_phi_range {self._phi_range!r} rad, got {phi!r}"
+                )
             out["target_direction"] = phi
         return out
 
@@ -592,7 +604,11 @@ class SoftArmReachEnv(SoftArmEnv):
         c = 2.0 * self._zeta * math.sqrt(3.0 * self._tip_mass * self._bending / ell_d**3)
         b0, b1, b2 = self._tip_base_damping_floats
         # the same float64 sums as the array expression, without a ufunc call
-        self._dof_damping[self._tip_dofs] = (b0 + c, b1 + c, b2 + c)  # (view cached: MjModel attributes build a new array)
+        self._dof_damping[self._tip_dofs] = (
+            b0 + c,
+            b1 + c,
+            b2 + c,
+        )  # (view cached: MjModel attributes build a new array)
 
     def _update_features(self):
         """Everything the observation, reward and info of a step read from the simulation, read once
@@ -639,16 +655,24 @@ class SoftArmReachEnv(SoftArmEnv):
         vs = self._vscale
         # one list, one float32 conversion: each entry is rounded once, as by separate arrays
         vals = [
-            x / L, y / L,
-            vx / vs, vy / vs,
-            math.cos(a), math.sin(a), a / math.pi,
+            x / L,
+            y / L,
+            vx / vs,
+            vy / vs,
+            math.cos(a),
+            math.sin(a),
+            a / math.pi,
             self._clamp_vel / self._w_speed,
             self._ell / L,
             self._ell_rate / self._v_feed,
-            tx / L, ty / L,
-            (tx - x) / L, (ty - y) / L,
-            px / L, py / L,
-            (tx - px) / L, (ty - py) / L,
+            tx / L,
+            ty / L,
+            (tx - x) / L,
+            (ty - y) / L,
+            px / L,
+            py / L,
+            (tx - px) / L,
+            (ty - py) / L,
             margin,
             self._r,
         ]

@@ -51,7 +51,12 @@ def transition_load_table(alpha_lo, alpha_hi, damping_ratio=0.04):
 
     k = np.arange(_N_PTR_NODES)
     nodes = 0.5 * (alpha_lo + alpha_hi) - 0.5 * (alpha_hi - alpha_lo) * np.cos(math.pi * k / (_N_PTR_NODES - 1))
-    key = "ptr_" + "_".join(f"{v:.10f}" for v in (*nodes, damping_ratio)) + "_" + "_".join(f"{v}" for v in _PTR_KW.values())
+    key = (
+        "ptr_"
+        + "_".join(f"{v:.10f}" for v in (*nodes, damping_ratio))
+        + "_"
+        + "_".join(f"{v}" for v in _PTR_KW.values())
+    )
     path = _cache_dir() / f"p_tr_{hashlib.sha1(key.encode()).hexdigest()[:16]}.json"
     values = None
     try:
@@ -252,7 +257,9 @@ class SoftArmSleeveEnv(SoftArmEnv):
         if self._alpha_range[0] <= 0.0:
             raise ValueError(f"alpha_range must lie in (0, pi/2] rad (p_tr is infinite at 0), got {alpha_range!r}")
         self._lim = check_range("length_limits", length_limits, 0.0, 2.0, allow_equal=False)
-        self._target = check_number("target_length_ratio", target_length_ratio, self._lim[0], self._lim[1], low_open=True, high_open=True)
+        self._target = check_number(
+            "target_length_ratio", target_length_ratio, self._lim[0], self._lim[1], low_open=True, high_open=True
+        )
         self._w_speed = check_number("max_sleeve_speed", max_sleeve_speed, 0.0, 100.0, low_open=True)
         self._w_hold = check_number("hold_reward", hold_reward, 0.0)
         self._w_len = check_number("length_weight", length_weight, 0.0)
@@ -314,7 +321,9 @@ class SoftArmSleeveEnv(SoftArmEnv):
     def _parse_reset_options(self, options):
         out = {}
         if "release_angle" in options:
-            out["release_angle"] = check_number("options['release_angle']", options["release_angle"], *self._alpha_range)
+            out["release_angle"] = check_number(
+                "options['release_angle']", options["release_angle"], *self._alpha_range
+            )
         if "release_load" in options:
             out["release_load"] = check_number("options['release_load']", options["release_load"], *self._p_range)
         return out
@@ -372,10 +381,14 @@ class SoftArmSleeveEnv(SoftArmEnv):
             [
                 self._lam,
                 self._ell_rate / self._vscale,
-                math.cos(a), math.sin(a), a / math.pi,
+                math.cos(a),
+                math.sin(a),
+                a / math.pi,
                 -self._clamp_vel / self._w_speed,
-                x / self._ell0, y / self._ell0,
-                vx / self._vscale, vy / self._vscale,
+                x / self._ell0,
+                y / self._ell0,
+                vx / self._vscale,
+                vy / self._vscale,
                 self._p_now,
                 self._p,
                 self._p_eq,

@@ -48,7 +48,9 @@ def make_clamp_arm(
         if not (rod_mass_ratio > 0 and math.isfinite(rod_mass_ratio)):
             raise ValueError(f"rod_mass_ratio must be > 0 or None, got {rod_mass_ratio!r}")
         model_kwargs.setdefault("rod_mass", rod_mass_ratio * params.tip_mass)
-    return ArmModel(params, backend=backend, slide="locked", clamp_control="position", rod_weight=rod_weight, **model_kwargs)
+    return ArmModel(
+        params, backend=backend, slide="locked", clamp_control="position", rod_weight=rod_weight, **model_kwargs
+    )
 
 
 @dataclasses.dataclass(frozen=True)

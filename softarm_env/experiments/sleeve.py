@@ -105,8 +105,14 @@ def hold_in_sleeve(
     alpha = _check("alpha", alpha, 0.0, math.pi)
     model_kwargs.setdefault("n_elements", 20)
     arm = _sleeve_arm(
-        p, "feed", backend=backend, preset=preset, rod_weight=rod_weight, rod_mass_ratio=rod_mass_ratio,
-        damping=Damping(1e-2, 5e-3, 1.0), **model_kwargs,
+        p,
+        "feed",
+        backend=backend,
+        preset=preset,
+        rod_weight=rod_weight,
+        rod_mass_ratio=rod_mass_ratio,
+        damping=Damping(1e-2, 5e-3, 1.0),
+        **model_kwargs,
     )
     prm = arm.params
     arm.reset(alpha=math.pi - alpha)
@@ -177,8 +183,14 @@ def release_in_sleeve(
     if model_kwargs["rod_length"] is None:
         model_kwargs["rod_length"] = (ejection_ratio + 0.25) * params.length
     arm = _sleeve_arm(
-        p, "free", backend=backend, preset=preset, rod_weight=rod_weight, rod_mass_ratio=rod_mass_ratio,
-        damping=Damping(0.0, 0.0, zeta), **model_kwargs,
+        p,
+        "free",
+        backend=backend,
+        preset=preset,
+        rod_weight=rod_weight,
+        rod_mass_ratio=rod_mass_ratio,
+        damping=Damping(0.0, 0.0, zeta),
+        **model_kwargs,
     )
     prm = arm.params
     ell0 = prm.length
@@ -222,8 +234,9 @@ def release_in_sleeve(
     )
 
 
-def simulated_transition_load(alpha, damping_ratio=0.04, rel_tol=0.01, sleeve="ideal", *, p_range=(0.2, 40.0),
-                              n_scan=24, **model_kwargs):
+def simulated_transition_load(
+    alpha, damping_ratio=0.04, rel_tol=0.01, sleeve="ideal", *, p_range=(0.2, 40.0), n_scan=24, **model_kwargs
+):
     r"""The load p above which every simulated release from straight at rest ejects (thesis sec. 13.2).
 
     The MuJoCo counterpart of ``softarm_env.elastica.transition_load``: alpha [rad] is the sleeve

@@ -18,10 +18,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import optimize  # noqa: E402
 
-from ..elastica import _elliptic  # noqa: E402
-from ..elastica._elliptic import TWO_PI  # noqa: E402
+from ..elastica import (
+    _elliptic,  # noqa: E402
+    reach,  # noqa: E402
+)
 from ..elastica import clamp as ec  # noqa: E402
-from ..elastica import reach  # noqa: E402
+from ..elastica._elliptic import TWO_PI  # noqa: E402
 
 PI = math.pi
 
@@ -90,12 +92,20 @@ def figure_4_1(path: Path) -> Path:
             w = ec.omega_of(r)
             for k, (psi, stable, mode) in enumerate(equilibrium_pieces(r)):
                 alpha = _elliptic.clamp_angle(w, psi)
-                _wrapped_plot(ax, alpha, psi, period_x=TWO_PI, ls=_style(stable, mode), color=color,
-                              label=f"P/Pcr = {r:g}" if k == 0 else None)
+                _wrapped_plot(
+                    ax,
+                    alpha,
+                    psi,
+                    period_x=TWO_PI,
+                    ls=_style(stable, mode),
+                    color=color,
+                    label=f"P/Pcr = {r:g}" if k == 0 else None,
+                )
             if r > 1.0:
                 a_s = ec.snap_angle(r)
-                ax.plot([a_s, TWO_PI - a_s], [ec.fold_tip_angle(r), TWO_PI - ec.fold_tip_angle(r)], "o",
-                        color=color, ms=4)
+                ax.plot(
+                    [a_s, TWO_PI - a_s], [ec.fold_tip_angle(r), TWO_PI - ec.fold_tip_angle(r)], "o", color=color, ms=4
+                )
         ax.set_xlim(0, TWO_PI)
         ax.set_ylim(0, TWO_PI)
         _pi_ticks(ax, "x")
@@ -121,8 +131,9 @@ def figure_4_2(path: Path) -> Path:
         ax.plot(a / PI, r, "o", mfc="none", color="k", ms=8, label="experiments (Fig. 7.3)" if k == 0 else None)
     p_si = ec.self_intersection_load_ratio()
     ax.axhline(p_si, color="tab:red", lw=0.8, ls="--")
-    ax.plot(ec.snap_angle(p_si) / PI, p_si, "s", color="tab:red", ms=5,
-            label=f"self-intersection limit P/Pcr = {p_si:.3f}")
+    ax.plot(
+        ec.snap_angle(p_si) / PI, p_si, "s", color="tab:red", ms=5, label=f"self-intersection limit P/Pcr = {p_si:.3f}"
+    )
     ax.set_xlim(1.0, 2.0)
     ax.set_ylim(1.0, 16.0)
     ax.set_xlabel(r"$\alpha_s / \pi$")
@@ -149,8 +160,9 @@ def figure_4_4(path: Path) -> Path:
                 ax.plot(x, y, ls=_style(stable, mode), color=color, label=f"P/Pcr = {r:g}" if k == 0 else None)
             if r > 1.0:
                 verge, dest = ec.snap_configuration(r), ec.snap_destination(r)
-                ax.annotate("", xy=dest.tip, xytext=verge.tip,
-                            arrowprops=dict(arrowstyle="->", color=color, lw=0.8, ls="-"))
+                ax.annotate(
+                    "", xy=dest.tip, xytext=verge.tip, arrowprops=dict(arrowstyle="->", color=color, lw=0.8, ls="-")
+                )
         circle = np.linspace(0.0, TWO_PI, 200)
         ax.plot(np.sin(circle), -np.cos(circle), color="0.7", lw=0.6)
         ax.set_aspect("equal")
@@ -180,15 +192,27 @@ def figure_5_1(path: Path) -> Path:
     for name, label in (("d_x", r"$d_x/l$"), ("d_y", r"$d_y/l$"), ("r_min", r"$r_{min}/l$"), ("d_h", r"$d_h/l$")):
         top.plot(loads, get(name), label=label)
     top.axhline(0.0, color="0.5", lw=0.6)
-    best = optimize.minimize_scalar(lambda r: -math.sqrt(r) * reach.reach_extrema(r).d_h, bounds=(1.5, 4.0),
-                                    method="bounded", options={"xatol": 1e-6}).x
-    top.plot([best], [reach.reach_extrema(best).d_h], "k*",
-             label=rf"optimum of $\sqrt{{P/P_{{cr}}}}\,d_h/l$ (P/Pcr = {best:.3f})")
+    best = optimize.minimize_scalar(
+        lambda r: -math.sqrt(r) * reach.reach_extrema(r).d_h,
+        bounds=(1.5, 4.0),
+        method="bounded",
+        options={"xatol": 1e-6},
+    ).x
+    top.plot(
+        [best],
+        [reach.reach_extrema(best).d_h],
+        "k*",
+        label=rf"optimum of $\sqrt{{P/P_{{cr}}}}\,d_h/l$ (P/Pcr = {best:.3f})",
+    )
     top.set_ylabel("distance / l")
     top.legend(fontsize=8)
     top.grid(alpha=0.3)
-    for name, label in (("alpha_x", r"$\alpha_x$"), ("alpha_y", r"$\alpha_y$"), ("alpha_r", r"$\alpha_r$"),
-                        ("alpha_h", r"$\alpha_h$")):
+    for name, label in (
+        ("alpha_x", r"$\alpha_x$"),
+        ("alpha_y", r"$\alpha_y$"),
+        ("alpha_r", r"$\alpha_r$"),
+        ("alpha_h", r"$\alpha_h$"),
+    ):
         bottom.plot(loads, get(name) / PI, label=label)
     high = loads[loads > 1.0]
     bottom.plot(high, [ec.snap_angle(r) / PI for r in high], "k--", lw=0.8, label=r"$\alpha_s$")

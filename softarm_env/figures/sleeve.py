@@ -33,8 +33,13 @@ def _map_figure(path, release_map, p_tr):
     ax.scatter(A[~ej], P[~ej], s=14, c="#2e8b57", marker="s", label="injection")
     ax.scatter(A[ej], P[ej], s=14, c="#e0b000", marker="s", label="ejection")
     alphas = np.linspace(0.0, np.pi / 2, 200)
-    ax.plot(np.degrees(alphas), [sleeve.sleeve_equilibrium_load(a) for a in alphas], "k--", lw=1.2,
-            label=r"quasi-static $p_{eq}(\alpha)$")
+    ax.plot(
+        np.degrees(alphas),
+        [sleeve.sleeve_equilibrium_load(a) for a in alphas],
+        "k--",
+        lw=1.2,
+        label=r"quasi-static $p_{eq}(\alpha)$",
+    )
     degs = sorted(p_tr)
     ax.plot(degs, [p_tr[d] for d in degs], "o-", color="#b22222", ms=6, label=r"$p_{tr}$ (this model, $\zeta$=0.04)")
     ax.plot(degs, [PUBLISHED_P_TR[d] for d in degs], "x", color="k", ms=9, mew=2, label=r"$p_{tr}$ (thesis)")
@@ -85,12 +90,10 @@ def write_figures(out_dir: pathlib.Path, processes=None) -> list[pathlib.Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     degs = list(PUBLISHED_P_TR)
     p_tr = {d: r.p_tr for d, r in zip(degs, sleeve.transition_loads(np.radians(degs), processes=processes))}
-    rmap = sleeve.release_map(np.radians(np.arange(5.0, 90.0, 5.0)), np.geomspace(0.1, 30.0, 30),
-                              processes=processes, progress=False)
-    runs = {
-        d: [(f, sleeve.simulate_release(f * p_tr[d], np.radians(d))) for f in LOAD_FACTORS]
-        for d in PUBLISHED_P_TR
-    }
+    rmap = sleeve.release_map(
+        np.radians(np.arange(5.0, 90.0, 5.0)), np.geomspace(0.1, 30.0, 30), processes=processes, progress=False
+    )
+    runs = {d: [(f, sleeve.simulate_release(f * p_tr[d], np.radians(d))) for f in LOAD_FACTORS] for d in PUBLISHED_P_TR}
     map_path = out_dir / "sleeve_release_map.png"
     dyn_path = out_dir / "sleeve_release_dynamics.png"
     _map_figure(map_path, rmap, p_tr)

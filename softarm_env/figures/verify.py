@@ -74,8 +74,17 @@ def run_verify(out_dir, fast: bool = False) -> dict:
     rows = []
 
     def row(quantity, case, sim, ref, err, tol):
-        rows.append(dict(quantity=quantity, case=case, simulated=sim, analytical=ref, error=err, tolerance=tol,
-                         passed=bool(err <= tol)))
+        rows.append(
+            dict(
+                quantity=quantity,
+                case=case,
+                simulated=sim,
+                analytical=ref,
+                error=err,
+                tolerance=tol,
+                passed=bool(err <= tol),
+            )
+        )
 
     snap_ratios = [3.0] if fast else [1.5, 3.0, 5.0, 8.0]
     turn_ratios = [0.5] if fast else [0.5, 2.0, 5.0]
@@ -92,27 +101,50 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         a = f * (clamp.snap_angle(r) if r > 1 else 2 * math.pi)
         sim = static_equilibrium(r, a)
         ref = clamp.stable_equilibrium(r, a)
-        row("static tip / l", f"P/Pcr={r}, alpha={a / math.pi:.3f}pi", f"{sim.tip[0]:.4f},{sim.tip[1]:.4f}",
-            f"{ref.tip[0]:.4f},{ref.tip[1]:.4f}", float(np.hypot(*(sim.tip - ref.tip))), 5e-3)
+        row(
+            "static tip / l",
+            f"P/Pcr={r}, alpha={a / math.pi:.3f}pi",
+            f"{sim.tip[0]:.4f},{sim.tip[1]:.4f}",
+            f"{ref.tip[0]:.4f},{ref.tip[1]:.4f}",
+            float(np.hypot(*(sim.tip - ref.tip))),
+            5e-3,
+        )
         bar.update()
 
     # Snap-back angles (Fig. 4.2).
     snaps = {}
     for r in snap_ratios:
         a_s = clamp.snap_angle(r)
-        run = rotate_clamp(r, a_s + 0.1 * math.pi, omega=_omega(r, 0.01), alpha_start=a_s - 0.12 * math.pi,
-                           n_elements=N_DYNAMIC, sample_every=2)
+        run = rotate_clamp(
+            r,
+            a_s + 0.1 * math.pi,
+            omega=_omega(r, 0.01),
+            alpha_start=a_s - 0.12 * math.pi,
+            n_elements=N_DYNAMIC,
+            sample_every=2,
+        )
         snaps[r] = run.snap_angle
         err = abs(run.snap_angle - a_s) / math.pi if run.snap_angle is not None else math.inf
-        row("snap angle / pi", f"P/Pcr={r}", "none" if run.snap_angle is None else f"{run.snap_angle / math.pi:.4f}",
-            f"{a_s / math.pi:.4f}", err, 0.02)
+        row(
+            "snap angle / pi",
+            f"P/Pcr={r}",
+            "none" if run.snap_angle is None else f"{run.snap_angle / math.pi:.4f}",
+            f"{a_s / math.pi:.4f}",
+            err,
+            0.02,
+        )
         row("out-of-plane drift / l", f"snap P/Pcr={r}", f"{run.out_of_plane:.1e}", "0", run.out_of_plane, 1e-6)
         bar.update()
     fig, ax = plt.subplots(figsize=(5, 4))
     rr = np.linspace(1.02, 12.0, 200)
     ax.plot(rr, [clamp.snap_angle(x) / math.pi for x in rr], "k-", label="elastica (closed form)")
-    ax.plot(list(snaps), [s / math.pi if s is not None else np.nan for s in snaps.values()], "o", color="C3",
-            label="MuJoCo (snap detected)")
+    ax.plot(
+        list(snaps),
+        [s / math.pi if s is not None else np.nan for s in snaps.values()],
+        "o",
+        color="C3",
+        label="MuJoCo (snap detected)",
+    )
     ax.set_xlabel("P / Pcr")
     ax.set_ylabel(r"$\alpha_s / \pi$")
     ax.set_title("Fig. 4.2: snap-back clamp angle")
@@ -131,8 +163,14 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         curve = np.column_stack([traj.x, traj.y])
         dist = np.sqrt(((run.tip[:, None, :] - curve[None, :, :]) ** 2).sum(-1)).min(axis=1)
         # Dynamic runs use N_DYNAMIC elements, whose static error reaches ~1 % of l at P/Pcr = 5-8.
-        row(f"tip path distance / l (N={N_DYNAMIC})", f"turn P/Pcr={r}", f"{dist.max():.2e}", "0", float(dist.max()),
-            1.5e-2)
+        row(
+            f"tip path distance / l (N={N_DYNAMIC})",
+            f"turn P/Pcr={r}",
+            f"{dist.max():.2e}",
+            "0",
+            float(dist.max()),
+            1.5e-2,
+        )
         c = f"C{i}"
         ax_t.plot(traj.x, traj.y, "-", color=c, lw=1, label=f"P/Pcr={r} elastica")
         ax_t.plot(run.tip[::10, 0], run.tip[::10, 1], ".", color=c, ms=3, label=f"P/Pcr={r} MuJoCo")
@@ -158,8 +196,14 @@ def run_verify(out_dir, fast: bool = False) -> dict:
     # Configurational force (feed force of the held rod).
     for p, a_deg in hold_cases:
         h = hold_in_sleeve(p, math.radians(a_deg))
-        row("feed force / P", f"p={p}, alpha={a_deg} deg", f"{h.feed_force:.4f}", f"{h.predicted_feed_force:.4f}",
-            abs(h.feed_force - h.predicted_feed_force), 0.03)
+        row(
+            "feed force / P",
+            f"p={p}, alpha={a_deg} deg",
+            f"{h.feed_force:.4f}",
+            f"{h.predicted_feed_force:.4f}",
+            abs(h.feed_force - h.predicted_feed_force),
+            0.03,
+        )
         bar.update()
 
     # Release map (Fig. 13.3).
@@ -171,18 +215,33 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         for factor in (0.5, 1.5):
             p = factor * p_tr
             sim = release_in_sleeve(p, math.radians(a_deg))
-            ref = sleeve.simulate_release(p, math.radians(a_deg)).outcome if sleeve else (
-                "injection" if factor < 1 else "ejection")
-            row("release outcome", f"alpha={a_deg} deg, p={factor} p_tr", sim.outcome, ref,
-                0.0 if sim.outcome == ref else 1.0, 0.0)
+            ref = (
+                sleeve.simulate_release(p, math.radians(a_deg)).outcome
+                if sleeve
+                else ("injection" if factor < 1 else "ejection")
+            )
+            row(
+                "release outcome",
+                f"alpha={a_deg} deg, p={factor} p_tr",
+                sim.outcome,
+                ref,
+                0.0 if sim.outcome == ref else 1.0,
+                0.0,
+            )
             marker = "o" if sim.outcome == "injection" else "x"
             ax.plot(a_deg, p, marker, color="C0" if sim.outcome == "injection" else "C3", ms=7)
             bar.update()
     if sleeve is not None and not fast:
         for a_deg in release_alphas:
             p_tr_curve[a_deg] = sleeve.transition_load(math.radians(a_deg), processes=1)
-            row("transition load p_tr", f"alpha={a_deg} deg", f"{p_tr_curve[a_deg]:.4g}", f"{P_TR_PUBLISHED[a_deg]}",
-                abs(p_tr_curve[a_deg] / P_TR_PUBLISHED[a_deg] - 1.0), 0.01)
+            row(
+                "transition load p_tr",
+                f"alpha={a_deg} deg",
+                f"{p_tr_curve[a_deg]:.4g}",
+                f"{P_TR_PUBLISHED[a_deg]}",
+                abs(p_tr_curve[a_deg] / P_TR_PUBLISHED[a_deg] - 1.0),
+                0.01,
+            )
         label = r"$p_{tr}$ (analysis, softarm_env.elastica.sleeve)"
     else:
         p_tr_curve = {a: P_TR_PUBLISHED[a] for a in sorted(P_TR_PUBLISHED)}
@@ -197,11 +256,24 @@ def run_verify(out_dir, fast: bool = False) -> dict:
                 if sleeve_kind == "rollers":
                     settings["p_range"] = tuple(f * simulated["ideal"][a_deg] for f in ROLLER_BRACKET)
                 sim_tr[a_deg] = simulated_transition_load(math.radians(a_deg), sleeve=sleeve_kind, **settings)
-                row(f"simulated p_tr ({sleeve_kind} sleeve)", f"alpha={a_deg} deg", f"{sim_tr[a_deg]:.4g}",
-                    f"{p_tr_curve[a_deg]:.4g}", abs(sim_tr[a_deg] / p_tr_curve[a_deg] - 1.0), 0.05)
+                row(
+                    f"simulated p_tr ({sleeve_kind} sleeve)",
+                    f"alpha={a_deg} deg",
+                    f"{sim_tr[a_deg]:.4g}",
+                    f"{p_tr_curve[a_deg]:.4g}",
+                    abs(sim_tr[a_deg] / p_tr_curve[a_deg] - 1.0),
+                    0.05,
+                )
                 bar.update()
-            ax.plot(list(sim_tr), list(sim_tr.values()), marker, color="k", mfc="none", ms=9,
-                    label=f"MuJoCo: simulated $p_{{tr}}$, {sleeve_kind} sleeve")
+            ax.plot(
+                list(sim_tr),
+                list(sim_tr.values()),
+                marker,
+                color="k",
+                mfc="none",
+                ms=9,
+                label=f"MuJoCo: simulated $p_{{tr}}$, {sleeve_kind} sleeve",
+            )
     ax.plot([], [], "o", color="C0", label="MuJoCo: injection")
     ax.plot([], [], "x", color="C3", label="MuJoCo: ejection")
     ax.set_yscale("log")
@@ -220,9 +292,17 @@ def run_verify(out_dir, fast: bool = False) -> dict:
         w.writeheader()
         w.writerows(rows)
     with open(out / "errors.md", "w") as fh:
-        fh.write("| quantity | case | simulated | analytical | error | tolerance | pass |\n|---|---|---|---|---|---|---|\n")
+        fh.write(
+            "| quantity | case | simulated | analytical | error | tolerance | pass |\n|---|---|---|---|---|---|---|\n"
+        )
         for r_ in rows:
-            fh.write(f"| {r_['quantity']} | {r_['case']} | {r_['simulated']} | {r_['analytical']} | "
-                     f"{r_['error']:.3g} | {r_['tolerance']:.3g} | {'yes' if r_['passed'] else 'NO'} |\n")
-    return dict(rows=rows, figures=[str(out / f) for f in figures], all_passed=all(r_["passed"] for r_ in rows),
-                elapsed_s=time.perf_counter() - t_start)
+            fh.write(
+                f"| {r_['quantity']} | {r_['case']} | {r_['simulated']} | {r_['analytical']} | "
+                f"{r_['error']:.3g} | {r_['tolerance']:.3g} | {'yes' if r_['passed'] else 'NO'} |\n"
+            )
+    return dict(
+        rows=rows,
+        figures=[str(out / f) for f in figures],
+        all_passed=all(r_["passed"] for r_ in rows),
+        elapsed_s=time.perf_counter() - t_start,
+    )

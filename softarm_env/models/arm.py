@@ -96,8 +96,8 @@ import numpy as np
 
 from .builder import build_spec
 from .ideal_sleeve import IdealSleeve
-from .rollers import RollerSleeve
 from .params import ArmParams
+from .rollers import RollerSleeve
 
 __all__ = ["ArmModel", "SimulationDiverged", "exit_profile"]
 

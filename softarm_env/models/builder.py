@@ -172,9 +172,7 @@ def build_spec(
     if backend == "cable" and slide != "locked":
         # The sleeve channel acts on the translational dofs of the flex vertices; the cable's
         # ball-jointed bodies have none.
-        raise ValueError(
-            f"slide={slide!r} needs backend 'chain' or 'flex'; the cable backend supports slide='locked'"
-        )
+        raise ValueError(f"slide={slide!r} needs backend 'chain' or 'flex'; the cable backend supports slide='locked'")
     sleeve = _resolve_sleeve(sleeve, backend, slide)
     for name, mode in (("clamp_control", clamp_control), ("feed_control", feed_control)):
         if mode not in CONTROL_MODES:
@@ -321,8 +319,14 @@ def build_spec(
     # Servos: gains from the natural scales of the load, so that steady tracking errors are tiny.
     load = max(params.load, params.bending_stiffness / ell)  # [N]
     inertia = (params.tip_mass + lin_density * ell / 3) * ell**2 + 1e-6
-    kp_c, kv_c = clamp_gains if clamp_gains is not None else (2e4 * load * ell, 2.0 * math.sqrt(2e4 * load * ell * inertia))
-    kp_f, kv_f = feed_gains if feed_gains is not None else (2e4 * load / ell, 2.0 * math.sqrt(2e4 * load / ell * (params.tip_mass + lin_density * total)))
+    kp_c, kv_c = (
+        clamp_gains if clamp_gains is not None else (2e4 * load * ell, 2.0 * math.sqrt(2e4 * load * ell * inertia))
+    )
+    kp_f, kv_f = (
+        feed_gains
+        if feed_gains is not None
+        else (2e4 * load / ell, 2.0 * math.sqrt(2e4 * load / ell * (params.tip_mass + lin_density * total)))
+    )
     torque_lim = 20.0 * load * ell if clamp_torque_limit is None else float(clamp_torque_limit)
     force_lim = 20.0 * load if feed_force_limit is None else float(feed_force_limit)
     if not torque_lim > 0:
@@ -404,7 +408,9 @@ def _resolve_sleeve(sleeve, backend, slide):
     if backend == "chain":
         return "ideal" if sleeve is None else sleeve
     if sleeve is not None:
-        raise ValueError(f"sleeve={sleeve!r} needs backend 'chain'; the {backend} rod slides in its own channel (sleeve=None)")
+        raise ValueError(
+            f"sleeve={sleeve!r} needs backend 'chain'; the {backend} rod slides in its own channel (sleeve=None)"
+        )
     return None
 
 

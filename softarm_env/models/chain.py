@@ -71,8 +71,20 @@ def hinge_stiffness(xi, h, bending_stiffness):
     return bending_stiffness / (h * phi)
 
 
-def add_chain(parent, *, n_segments, h, outer_length, bending_stiffness, lin_density, width, thickness,
-              rayleigh_mass, rayleigh_stiffness, gravcomp):
+def add_chain(
+    parent,
+    *,
+    n_segments,
+    h,
+    outer_length,
+    bending_stiffness,
+    lin_density,
+    width,
+    thickness,
+    rayleigh_mass,
+    rayleigh_stiffness,
+    gravcomp,
+):
     """Add the chain of ``n_segments`` segments of length ``h`` [m] to body ``parent`` along its +x.
 
     ``outer_length`` l [m] places the clamp point at the material coordinate n_segments h - l,

@@ -44,8 +44,19 @@ __all__ = ["IdealSleeve"]
 class IdealSleeve:
     """Exit element of the ideal sleeve on an ``ArmModel``'s compiled chain (see the module docstring)."""
 
-    def __init__(self, model, data, *, n_segments, h, rod_length, bending_stiffness, rayleigh_mass,
-                 rayleigh_stiffness, slide_joint):
+    def __init__(
+        self,
+        model,
+        data,
+        *,
+        n_segments,
+        h,
+        rod_length,
+        bending_stiffness,
+        rayleigh_mass,
+        rayleigh_stiffness,
+        slide_joint,
+    ):
         def jid(name):
             return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
 
@@ -63,7 +74,9 @@ class IdealSleeve:
         self._phi_min = 1.0 / INNER_STIFFNESS_FACTOR
         self._ray_k = rayleigh_stiffness
         # Mass-proportional part of each hinge's damping (chain.add_chain): the same for every segment.
-        self._ray_m = float(model.dof_damping[self._dadr[0]]) - rayleigh_stiffness * float(model.jnt_stiffness[hinges[0]])
+        self._ray_m = float(model.dof_damping[self._dadr[0]]) - rayleigh_stiffness * float(
+            model.jnt_stiffness[hinges[0]]
+        )
         self._stiffness, self._damping = model.jnt_stiffness, model.dof_damping
         self._qpos, self._qfrc = data.qpos, data.qfrc_applied
         self._exit = None  # index i0 of the first exit hinge at the last update

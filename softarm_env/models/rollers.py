@@ -186,7 +186,9 @@ class RollerSleeve:
 
         self._rod_geoms = {gid(f"rod_geom_{i}") for i in range(n_segments)}
         self._roller_geoms = {
-            g for g in range(model.ngeom) if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").startswith("roller_")
+            g
+            for g in range(model.ngeom)
+            if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").startswith("roller_")
         }
         self._seg_bodies = np.array([bid(f"rod_seg_{i}") for i in range(n_segments)] + [bid(rod_end_body)])
         jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"rod_hinge_{i}") for i in range(n_segments)]

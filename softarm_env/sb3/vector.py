@@ -142,7 +142,9 @@ class BatchedSubprocVecEnv(VecEnv):
                     self.processes.append(None)
                     continue
                 remote, work_remote = ctx.Pipe()
-                proc = ctx.Process(target=worker_loop, args=(work_remote, remote, EnvFactories(env_fns[s]), poll_s), daemon=True)
+                proc = ctx.Process(
+                    target=worker_loop, args=(work_remote, remote, EnvFactories(env_fns[s]), poll_s), daemon=True
+                )
                 proc.start()
                 work_remote.close()
                 self.remotes.append(remote)
@@ -189,8 +191,7 @@ class BatchedSubprocVecEnv(VecEnv):
             proc = self.processes[w]
             proc.join(timeout=1.0)
             raise VectorWorkerError(
-                f"worker {w} (envs {self._describe(w)}, pid {proc.pid}) died during {cmd!r} "
-                f"(exit code {proc.exitcode})"
+                f"worker {w} (envs {self._describe(w)}, pid {proc.pid}) died during {cmd!r} (exit code {proc.exitcode})"
             ) from None
         if status == ERR:
             what, tb = payload
@@ -324,7 +325,9 @@ class BatchedSubprocVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         if self.render_mode != "rgb_array":
-            warnings.warn(f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images.")
+            warnings.warn(
+                f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images."
+            )
             return [None] * self.num_envs
         groups, order = self._by_worker(None)
         for w, local in groups.items():
@@ -358,4 +361,3 @@ class BatchedSubprocVecEnv(VecEnv):
                 self.close()
             except Exception:
                 pass
-
