@@ -70,7 +70,6 @@ def release_energy(
     hq = np.array([m.jnt_qposadr[j] for j in hinges])
     tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
     tda = arm._tip_dadr
-    clamp_act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "clamp_motor")
     mass_tip = float(m.body_mass[tip])
     g = -float(m.opt.gravity[1])
     vM = np.zeros(m.nv)

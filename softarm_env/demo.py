@@ -74,7 +74,8 @@ def find_agents_dir(agents_dir=None) -> Path:
         folder = Path(agents_dir)
         if not _holds_agents(folder):
             raise FileNotFoundError(
-                f"--agents {folder}: no agent there; it must hold <env id>/model.zip for one of {', '.join(DEMO_ENV_IDS)}"
+                f"--agents {folder}: no agent there; "
+                f"it must hold <env id>/model.zip for one of {', '.join(DEMO_ENV_IDS)}"
             )
         return folder
     candidates = [MODELS_DIR, Path.cwd() / "training" / "models", PACKAGED_AGENTS_DIR]

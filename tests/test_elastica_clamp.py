@@ -283,7 +283,10 @@ def test_max_height_design():
     assert e.d_y == pytest.approx(1.0, abs=1e-12)
     assert e.alpha_y == pytest.approx(PI, abs=1e-9)
     assert round(0.5 * PI * math.sqrt(1.0) * e.d_y, 3) == 1.571
-    scaled = lambda r: math.sqrt(r) * reach_extrema(r).d_y
+
+    def scaled(r):
+        return math.sqrt(r) * reach_extrema(r).d_y
+
     assert scaled(0.9) < scaled(1.0) and scaled(1.1) < scaled(1.0)
 
 

@@ -70,7 +70,7 @@ def test_family_is_orthogonality_of_tip_and_resultant():
         nx, ny = st["nx"][0], st["ny"][0]
         F = omega**2  # ell = B = 1
 
-        def eqs(z):
+        def eqs(z, F=F):
             k0, ang = z  # unknown exit curvature and force direction (angle of N in the sleeve frame)
             x, y, m, M0 = shoot(k0, 1.0, F * math.cos(ang), F * math.sin(ang))
             return [m, F * math.cos(ang) + M0**2 / 2.0]
@@ -82,7 +82,10 @@ def test_family_is_orthogonality_of_tip_and_resultant():
         assert y == pytest.approx(st["y"][0], abs=1e-9)
         # tip tangent angle from the force direction is pi/2 exactly
         sol = integrate.solve_ivp(
-            lambda s, z: [z[1] / 1.0, -(math.cos(z[0]) * F * math.sin(ang) - math.sin(z[0]) * F * math.cos(ang))],
+            lambda s, z, F=F, ang=ang: [
+                z[1] / 1.0,
+                -(math.cos(z[0]) * F * math.sin(ang) - math.sin(z[0]) * F * math.cos(ang)),
+            ],
             (0, 1),
             [0.0, k0],
             rtol=1e-12,

@@ -74,7 +74,10 @@ def test_make_with_module_prefix_fresh_process():
 
     if "register_envs" not in open(pkg.__file__).read():
         pytest.skip("softarm_env/__init__.py does not call register_envs() yet (the lead adds it)")
-    code = "import gymnasium as gym; e = gym.make('softarm_env:SoftArmCatapult-v0'); e.reset(seed=0); e.step(e.action_space.sample())"
+    code = (
+        "import gymnasium as gym; e = gym.make('softarm_env:SoftArmCatapult-v0'); "
+        "e.reset(seed=0); e.step(e.action_space.sample())"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=".")
 
 
@@ -155,7 +158,7 @@ def test_pickle_round_trip(env_id):
 
 
 def test_reward_is_sum_of_terms(env_id):
-    for obs, r, info in rollout(make(env_id), seed=2, n=60):
+    for _, r, info in rollout(make(env_id), seed=2, n=60):
         if r is None:
             continue
         terms = [v for k, v in info.items() if k.startswith("reward_")]

@@ -296,7 +296,8 @@ _PLATFORM_MJCF = """
       <freejoint/>
       <geom type="sphere" size="0.01" mass="0.2" contype="0" conaffinity="0"/>
     </body>
-    <flexcomp name="cable" type="grid" count="6 1 1" spacing="0.03 0.03 0.03" pos="0 -0.2 0" dim="1" radius="0.003" mass="0.02">
+    <flexcomp name="cable" type="grid" count="6 1 1" spacing="0.03 0.03 0.03" pos="0 -0.2 0" dim="1"
+              radius="0.003" mass="0.02">
       <elasticity young="1e7" poisson="0" thickness="0.003"/>
       <edge equality="true"/>
       <pin id="0"/>
@@ -383,7 +384,8 @@ def same_platform():
     got = physics_fingerprint()
     if got != PHYSICS_FINGERPRINT:
         pytest.skip(
-            f"the platform's arithmetic differs from the recording platform's ({got[:12]} vs {PHYSICS_FINGERPRINT[:12]}): digests not comparable"
+            "the platform's arithmetic differs from the recording platform's "
+            f"({got[:12]} vs {PHYSICS_FINGERPRINT[:12]}): digests not comparable"
         )
 
 

@@ -36,8 +36,8 @@ def test_catapult_release_needs_sustained_command():
 
 
 def test_catapult_shaping_is_potential_based_over_a_throw():
-    """Potentials >= 0 (snap, energy <= their weights) while attached, frozen in flight, 0 at the landing; the discounted
-    shaping of a whole episode telescopes to -Phi(s0) (Ng et al. 1999)."""
+    """Potentials >= 0 (snap, energy <= their weights) while attached, frozen in flight, 0 at the landing;
+    the discounted shaping of a whole episode telescopes to -Phi(s0) (Ng et al. 1999)."""
     gamma = 0.99
     env = gym.make(
         "SoftArmCatapult-v0",

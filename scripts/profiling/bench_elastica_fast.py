@@ -39,12 +39,13 @@ def main():
     top = np.where(r > 1.0, clamp_fast.snap_angle_fast(r) - 1e-6, 2 * math.pi)
     a = rng.uniform(0.0, 1.0, n) * top
 
+    alpha_below_snap = ec.snap_angle(3.0) - 1e-8
     cases = [
         ("batch 1, P/Pcr = 0.5, alpha = 2.0", lambda: clamp_fast.stable_branch_state(0.5, 2.0)),
         ("batch 1, P/Pcr = 3, alpha = 3.0", lambda: clamp_fast.stable_branch_state(3.0, 3.0)),
         (
             "batch 1, P/Pcr = 3, alpha = alpha_s - 1e-8",
-            lambda s=ec.snap_angle(3.0) - 1e-8: clamp_fast.stable_branch_state(3.0, s),
+            lambda: clamp_fast.stable_branch_state(3.0, alpha_below_snap),
         ),
         ("batch 1, P/Pcr = 12, alpha = 5.0", lambda: clamp_fast.stable_branch_state(12.0, 5.0)),
         ("batch 1000, random over the domain", lambda: clamp_fast.stable_branch_state(r, a)),

@@ -36,7 +36,10 @@ CLASSES = {
 
 
 def install_baseline(src: pathlib.Path, dest: pathlib.Path) -> str:
-    """Copy ``src/softarm_env`` to ``dest/softarm_baseline`` with its absolute imports renamed; returns the package name."""
+    """Copy ``src/softarm_env`` to ``dest/softarm_baseline`` with its absolute imports renamed.
+
+    Returns the package name.
+    """
     pkg = dest / "softarm_baseline"
     shutil.copytree(src / "softarm_env", pkg, ignore=shutil.ignore_patterns("__pycache__"))
     for f in pkg.rglob("*.py"):
@@ -125,7 +128,8 @@ def main():
                 f"{env_id:20s} "
                 + " | ".join(
                     f"{'baseline' if p == base else 'working tree'}: overhead x{d['overhead_ratio']:.3f} "
-                    f"(median x{d['overhead_ratio_median']:.3f}), env {d['env_step_us']:.0f} us, raw {d['raw_step_us']:.0f} us, "
+                    f"(median x{d['overhead_ratio_median']:.3f}), env {d['env_step_us']:.0f} us, "
+                    f"raw {d['raw_step_us']:.0f} us, "
                     f"elastica {100 * d['elastica_fraction']:.2f} %"
                     for p, d in r.items()
                 ),

@@ -4,7 +4,8 @@
     .venv/bin/python scripts/profiling/bench_env_profile.py [ENV_ID ...] [--steps 300]
 
 Prints, for each id, the call tree of ``env.unwrapped.step`` under random actions (the catapult
-keeps its mass attached, as in ``softarm bench``), and the time split into mj_step and the rest: where the env overhead goes.
+keeps its mass attached, as in ``softarm bench``), and the time split into mj_step and the rest:
+where the env overhead goes.
 """
 
 from __future__ import annotations

@@ -285,7 +285,10 @@ def step_overhead(env_id, n_steps=200, seed=0):
 
 
 def _step_clock(env):
-    """Wrap ``env`` so that ``step`` accumulates its wall and thread-CPU time; ``step_clock()`` returns (n, wall, cpu)."""
+    """Wrap ``env`` so that ``step`` accumulates its wall and thread-CPU time.
+
+    ``step_clock()`` returns (n, wall, cpu).
+    """
     import gymnasium as gym
 
     class StepClock(gym.Wrapper):
@@ -312,7 +315,10 @@ def _step_clock(env):
 
 
 def _physics_loop(args):
-    """Raw ``mj_step(nstep=frame_skip)`` calls of ``env_id``'s model for ``seconds`` of wall time; returns env steps done."""
+    """Raw ``mj_step(nstep=frame_skip)`` calls of ``env_id``'s model for ``seconds`` of wall time.
+
+    Returns the env steps done.
+    """
     env_id, seconds, start = args
     import gymnasium as gym
     import mujoco
@@ -498,7 +504,8 @@ def measure_envs(quick=False, progress=print):
         details[env_id] = dict(ov, env_steps_per_s=steps_per_s[env_id], env_steps_per_cpu_s=1e3 / ov["env_step_ms"])
         if progress:
             progress(
-                f"  {env_id}: {steps_per_s[env_id]:.0f} steps/s ({v0_of[env_id]}: {steps_per_s_flex[env_id]:.0f}), overhead x{ov['overhead_ratio']:.3f}, "
+                f"  {env_id}: {steps_per_s[env_id]:.0f} steps/s ({v0_of[env_id]}: {steps_per_s_flex[env_id]:.0f}), "
+                f"overhead x{ov['overhead_ratio']:.3f}, "
                 f"elastica {ov['elastica_us']:.0f} us ({100 * ov['elastica_fraction']:.2f} %)"
             )
     scaling_ids = ids[:1] if quick else ids

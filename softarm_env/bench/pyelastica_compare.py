@@ -22,8 +22,9 @@ and as fairly as we can:
   stepper), ``AnalyticalLinearDamper`` with ``uniform_damping_constant`` (the recommended,
   unconditionally stable damper).
 * The time step is the largest stable one: bisection with a probe run (finite and bounded
-  after 20000 steps), then backed off by 5 % steps until the whole settling run is stable. It is set by the shear–rotation mode of the Cosserat element,
-  omega^2 = k G A / (rho I), so it does not grow when elements are removed.
+  after 20000 steps), then backed off by 5 % steps until the whole settling run is stable. It
+  is set by the shear–rotation mode of the Cosserat element, omega^2 = k G A / (rho I), so it
+  does not grow when elements are removed.
 * The element count is the smallest of a ladder that meets 1 %.
 * Statics do not depend on inertia, so the accuracy runs use the rod's own inertia only (no
   tip mass, the fastest settling, critical damping of its first mode); the cost per simulated
@@ -323,7 +324,8 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
             pe_rows.append(row)
             if progress:
                 progress(
-                    f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  {row['cpu_per_sim_s']:.3g} s/sim s"
+                    f"  pyelastica {case}: N={n} dt={dt:.3g} s err={row['tip_error']:.4f} l  "
+                    f"{row['cpu_per_sim_s']:.3g} s/sim s"
                 )
             if row["tip_error"] <= TOLERANCE:
                 chosen = row
@@ -346,7 +348,8 @@ def compare(quick=False, ladder=FULL_LADDER, mujoco_ladder=(5, 10, 20), progress
         speedups[case] = chosen["cpu_per_sim_s"] / ours["cpu_per_sim_s"]
         if progress:
             progress(
-                f"  {case}: ours {ours['cpu_per_sim_s']:.3g} s/sim s (N={ours['n_elements']}, err {ours['tip_error']:.4f} l), speedup {speedups[case]:.1f}x"
+                f"  {case}: ours {ours['cpu_per_sim_s']:.3g} s/sim s (N={ours['n_elements']}, "
+                f"err {ours['tip_error']:.4f} l), speedup {speedups[case]:.1f}x"
             )
     if quick:
         notes.append("quick mode: PyElastica at 10 elements, estimated time step, short runs (a smoke test)")

@@ -56,7 +56,8 @@ def format_table(result):
     meta = result.get("meta", {})
     lines.append(f"softarm bench ({'quick' if meta.get('quick') else 'full'}) — {meta.get('machine', '')}")
     lines.append(
-        f"load average {_fmt(meta.get('load_average_start'))} -> {_fmt(meta.get('load_average_end'))} on {meta.get('cpus')} cores"
+        f"load average {_fmt(meta.get('load_average_start'))} -> {_fmt(meta.get('load_average_end'))} "
+        f"on {meta.get('cpus')} cores"
     )
     lines.append("")
     lines.append("Physics: raw mj_step rate and static tip error (alpha = pi/2, P/Pcr = 0.5 and 3, max)")
@@ -66,7 +67,8 @@ def format_table(result):
             lines.append(f"  {row['backend']:8s} {row['n_elements']:4d} failed: {row['error']}")
             continue
         lines.append(
-            f"  {row['backend']:8s} {row['n_elements']:4d} {row['steps_per_s']:10.0f} {row['realtime_factor']:11.1f} {row['tip_error']:12.2e}"
+            f"  {row['backend']:8s} {row['n_elements']:4d} {row['steps_per_s']:10.0f} "
+            f"{row['realtime_factor']:11.1f} {row['tip_error']:12.2e}"
         )
     lines.append(f"  default backend: {result.get('default_backend', '-')}")
     for key, ratio in result.get("equal_accuracy_speedup", {}).items():
@@ -76,7 +78,8 @@ def format_table(result):
     lines.append("")
     lines.append("Environments")
     lines.append(
-        "  (steps/s: wall clock, gym.make env, resets included; ms: CPU time per env step, env.step vs its raw mj_step calls)"
+        "  (steps/s: wall clock, gym.make env, resets included; "
+        "ms: CPU time per env step, env.step vs its raw mj_step calls)"
     )
     lines.append(f"  {'id':20s} {'steps/s':>9s} {'env ms':>8s} {'raw ms':>8s} {'overhead':>9s} {'elastica':>9s}")
     for env_id, d in result.get("env_details", {}).items():
@@ -103,15 +106,18 @@ def format_table(result):
         lines.append(f"  async scaling, 2 workers over 1 plain env ({cfg}): {result['async_scaling_2']:.2f}x")
     if "batched_subprocess_scaling_2" in result:
         lines.append(
-            f"  the same with both blocks in worker processes (the main process waiting): {result['batched_subprocess_scaling_2']:.2f}x"
+            "  the same with both blocks in worker processes (the main process waiting): "
+            f"{result['batched_subprocess_scaling_2']:.2f}x"
         )
     if "gym_async_scaling_2" in result:
         lines.append(
-            f"  Gymnasium AsyncVectorEnv, 2 workers of 1 env each, over 1 plain env: {result['gym_async_scaling_2']:.2f}x"
+            "  Gymnasium AsyncVectorEnv, 2 workers of 1 env each, over 1 plain env: "
+            f"{result['gym_async_scaling_2']:.2f}x"
         )
     for key in [k for k in result if k.startswith("batched_scaling_")]:
         lines.append(
-            f"  the project's vector env with 1 worker ({key[len('batched_scaling_') :]}) over 1 plain env: {result[key]:.2f}x"
+            f"  the project's vector env with 1 worker ({key[len('batched_scaling_') :]}) over 1 plain env: "
+            f"{result[key]:.2f}x"
         )
     if "async_spin_scaling_2" in result:
         lines.append(
@@ -131,10 +137,12 @@ def format_table(result):
         lines.append(f"Batch sweep ({b['batch']} load ratios x {b['nstep']} steps, N = {b['n_elements']}):")
         lines.append("  " + ", ".join(f"{k} {v:.0f} steps/s" for k, v in b["steps_per_s"].items()))
         lines.append(
-            f"  rollout (2 threads) over Python loop {b['rollout_2_over_loop']:.2f}x, 2 threads over 1 {b['rollout_2_over_rollout_1']:.2f}x"
+            f"  rollout (2 threads) over Python loop {b['rollout_2_over_loop']:.2f}x, "
+            f"2 threads over 1 {b['rollout_2_over_rollout_1']:.2f}x"
         )
         lines.append(
-            f"  rollout completed {b['rollout_completed_steps']} of {b['nstep']} steps; largest state difference to the loop {b['max_state_difference']:.1e}"
+            f"  rollout completed {b['rollout_completed_steps']} of {b['nstep']} steps; "
+            f"largest state difference to the loop {b['max_state_difference']:.1e}"
         )
     for note in result.get("batch_notes", []):
         lines.append(f"  note: {note}")
@@ -143,25 +151,28 @@ def format_table(result):
         lines.append("")
         lines.append("PyElastica side by side (short PC preset, alpha = pi/2; CPU s per simulated s at <= 1 % of l)")
         lines.append(
-            f"  {'case':10s} {'ours N':>6s} {'ours s/s':>9s} {'err':>8s} {'PyE N':>6s} {'PyE dt':>9s} {'PyE s/s':>9s} {'err':>8s} {'speedup':>8s}"
+            f"  {'case':10s} {'ours N':>6s} {'ours s/s':>9s} {'err':>8s} "
+            f"{'PyE N':>6s} {'PyE dt':>9s} {'PyE s/s':>9s} {'err':>8s} {'speedup':>8s}"
         )
         for case, d in pe.items():
             o, q = d["ours_default"], d["pyelastica"]
             lines.append(
-                f"  {case:10s} {o['n_elements']:6d} {o['cpu_per_sim_s']:9.3g} {o['tip_error']:8.1e} {q['n_elements']:6d} "
-                f"{q['dt']:9.2e} {q['cpu_per_sim_s']:9.3g} {q['tip_error']:8.1e} {result['pyelastica_speedup'][case]:7.1f}x"
+                f"  {case:10s} {o['n_elements']:6d} {o['cpu_per_sim_s']:9.3g} {o['tip_error']:8.1e} "
+                f"{q['n_elements']:6d} {q['dt']:9.2e} {q['cpu_per_sim_s']:9.3g} {q['tip_error']:8.1e} "
+                f"{result['pyelastica_speedup'][case]:7.1f}x"
             )
             m = d.get("ours_min_elements")
             if m:
                 lines.append(
-                    f"  {'':10s} ours at the fewest elements meeting 1 %: N = {m['n_elements']}, {m['cpu_per_sim_s']:.3g} s/s "
+                    f"  {'':10s} ours at the fewest elements meeting 1 %: N = {m['n_elements']}, "
+                    f"{m['cpu_per_sim_s']:.3g} s/s "
                     f"({q['cpu_per_sim_s'] / m['cpu_per_sim_s']:.0f}x)"
                 )
     for note in result.get("pyelastica_notes", []):
         lines.append(f"  note: {note}")
     lines.append("")
     lines.append("Targets")
-    for key, t in result.get("targets", {}).items():
+    for _, t in result.get("targets", {}).items():
         lines.append(f"  [{'met' if t['met'] else 'MISSED'}] {t['target']}: worst {t['worst']:.3g}")
     return "\n".join(lines)
 

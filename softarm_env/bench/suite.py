@@ -134,7 +134,8 @@ def _batch_part(result, quick, say, batch):
     batch_notes = []
     if sweep["rollout_completed_steps"] < nstep:
         batch_notes.append(
-            f"mujoco.rollout stopped after {sweep['rollout_completed_steps']} of {nstep} steps at N = {sweep['n_elements']} "
+            f"mujoco.rollout stopped after {sweep['rollout_completed_steps']} of {nstep} steps "
+            f"at N = {sweep['n_elements']} "
             "(a MuJoCo warning every step: the flex effective-metric solve does not converge); timed again at N = 20"
         )
         result["batch_default_elements"] = sweep

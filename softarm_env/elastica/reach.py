@@ -93,7 +93,10 @@ def reach_extrema(load_ratio) -> ReachExtrema:
     """d_x, d_y, r_min and d_h (all / l) with their clamp angles, thesis Fig. 5.1."""
     r = check_load_ratio(load_ratio)
     grid = _psi_grid(r)
-    alpha_of = lambda p: float(_tip(r, p)[0])
+
+    def alpha_of(p):
+        return float(_tip(r, p)[0])
+
     px, dx = _extremum(lambda p: _tip(r, p)[1], grid, +1.0)
     py, dy = _extremum(lambda p: _tip(r, p)[2], grid, +1.0)
     pr, rmin = _extremum(lambda p: np.hypot(*_tip(r, p)[1:]), grid, -1.0)
@@ -230,7 +233,10 @@ def _feasible_load_intervals(phi: float) -> list[tuple[float, float]]:
     if phi >= math.pi:
         return [(1e-6, 1.0)]
     g = _phi_max_scan() - phi
-    f = lambda r: _phi_max(r)[1] - phi
+
+    def f(r):
+        return _phi_max(r)[1] - phi
+
     intervals, start = [], 1e-6
     for i in range(g.size - 1):
         if g[i] >= 0.0 > g[i + 1]:

@@ -45,8 +45,9 @@ axial pull of gravity beats the configurational force ~ p lambda^2); ejection wh
 the admissible family, |phi| = phi_f = 0.5532 pi: there the first-mode shape (a minimum of the rod
 energy over ell at fixed tip) merges with the second-branch shape (omega > omega_f, longer ell)
 and past it no massless shape satisfies the sleeve balance; ell' diverges on the approach (the
-rod slides out without bound), so the rod is thrown out. At 15 deg most ejections end this way. The default length_ratio 3 and injection_ratio 0.05 are not tuning knobs: the
-outcomes are the same for length_ratio 2..6 and injection_ratio 0.01..0.1 (0.2 misses rebounds).
+rod slides out without bound), so the rod is thrown out. At 15 deg most ejections end this way.
+The default length_ratio 3 and injection_ratio 0.05 are not tuning knobs: the outcomes are the
+same for length_ratio 2..6 and injection_ratio 0.01..0.1 (0.2 misses rebounds).
 
 Energy balance (eq. 12.16): with E = m |r'|^2/2 + m g y + W (the regime's W) and D(t) the energy
 dissipated by the damper (integrated with the motion), the residual is
@@ -374,7 +375,10 @@ def integrate_batch(
                 if sel.size:
                     ps_, ls_ = pk.take(sel), lk[sel]
                     bound = (lam_in[idx[sel]], lam_out[idx[sel]], 0.0)[k]
-                    fun = lambda yy, k=k, ps_=ps_, ls_=ls_, bound=bound: _events(yy, ps_, ls_)[(1, 1, 2)[k]] - bound
+
+                    def fun(yy, k=k, ps_=ps_, ls_=ls_, bound=bound):
+                        return _events(yy, ps_, ls_)[(1, 1, 2)[k]] - bound
+
                     th[k, sel] = _locate(fun, yo[sel], Q[sel], hk[sel], np.sign(fun(yo[sel])))
             first = np.argmin(th, axis=0)
             e = np.flatnonzero(hit)
@@ -390,7 +394,7 @@ def integrate_batch(
         res = np.abs(_energy(yn, pk, lk) + yn[:, 4] - E0[idx]) / (pk.g * pk.ell0)
         res_max[idx] = np.maximum(res_max[idx], res)
         if record:
-            for j, i in enumerate(idx):
+            for _, i in enumerate(idx):
                 recs[i].append((t[i], Y[i].copy(), bool(large[i])))
         if progress is not None:
             done = int(np.count_nonzero(code))

@@ -173,7 +173,10 @@ class BranchTipGrid:
         self._y = st.y.tolist()
 
     def tip(self, load_ratio, alpha):
-        """Approximate (x, y) / l on the primary branch at P/Pcr in [MIN_LOAD_RATIO, 25], or None past the fold (no branch)."""
+        """Approximate (x, y) / l on the primary branch at P/Pcr in [MIN_LOAD_RATIO, 25].
+
+        None past the fold (no branch).
+        """
         a_s = tabulated_snap_angle(load_ratio)
         u = abs(alpha) / a_s
         if abs(alpha) > a_s + 1e-6:  # the fast path's own first test: no branch
@@ -508,7 +511,9 @@ def branch_prediction_tabulated(load_ratio, alpha, tip_xy_over_l=None, prefer=No
 
 
 class EquilibriumLoadTable:
-    r"""The sleeve's quasi-static equilibrium load p_eq(alpha) (:func:`softarm_env.elastica.sleeve_static.sleeve_equilibrium_load`), tabulated.
+    r"""The sleeve's quasi-static equilibrium load p_eq(alpha), tabulated.
+
+    The load is that of :func:`softarm_env.elastica.sleeve_static.sleeve_equilibrium_load`.
 
     p_eq falls from K(1/2)^2 at alpha = 0 to 0 at alpha = pi/2, where it has a half-integer power
     series in pi/2 - alpha; in t = sqrt(pi/2 - alpha) it is smooth, so the table holds ``n`` nodes

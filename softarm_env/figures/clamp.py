@@ -187,7 +187,10 @@ def figure_5_1(path: Path) -> Path:
     """Reach extrema d_x, d_y, r_min, d_h (/l) and their clamp angles against P/Pcr."""
     loads = np.concatenate([np.linspace(0.02, 0.98, 25), [1.0], np.linspace(1.02, 16.0, 90)])
     ex = [reach.reach_extrema(r) for r in loads]
-    get = lambda name: np.array([np.nan if getattr(e, name) is None else getattr(e, name) for e in ex])
+
+    def get(name):
+        return np.array([np.nan if getattr(e, name) is None else getattr(e, name) for e in ex])
+
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 8), sharex=True)
     for name, label in (("d_x", r"$d_x/l$"), ("d_y", r"$d_y/l$"), ("r_min", r"$r_{min}/l$"), ("d_h", r"$d_h/l$")):
         top.plot(loads, get(name), label=label)

@@ -401,7 +401,8 @@ def _resolve_sleeve(sleeve, backend, slide):
         raise ValueError(f"sleeve must be one of {SLEEVES}, got {sleeve!r}")
     if sleeve == "rollers" and (backend != "chain" or slide == "locked"):
         raise ValueError(
-            f"sleeve='rollers' needs backend 'chain' and slide 'feed' or 'free', got backend {backend!r}, slide {slide!r}"
+            "sleeve='rollers' needs backend 'chain' and slide 'feed' or 'free', "
+            f"got backend {backend!r}, slide {slide!r}"
         )
     if slide == "locked":
         return None

@@ -32,7 +32,12 @@ blocks it would otherwise wait idle through every vector step (``softarm bench``
 With ``make_vec_env``::
 
     from softarm_env.sb3 import BatchedSubprocVecEnv
-    venv = make_vec_env(env_id, n_envs=16, vec_env_cls=BatchedSubprocVecEnv, vec_env_kwargs={"n_workers": 2, "step_in_main": True})
+    venv = make_vec_env(
+        env_id,
+        n_envs=16,
+        vec_env_cls=BatchedSubprocVecEnv,
+        vec_env_kwargs={"n_workers": 2, "step_in_main": True},
+    )
 
 An exception in a worker is raised in the main process as :class:`VectorWorkerError` naming the
 worker, its envs, the command, and the worker's traceback; the worker stays usable (call
@@ -226,7 +231,8 @@ class BatchedSubprocVecEnv(VecEnv):
             proc = self.processes[w]
             proc.join(timeout=1.0)
             raise VectorWorkerError(
-                f"worker {w} (envs {self._describe(w)}, pid {proc.pid}) is gone, cannot send {cmd!r} (exit code {proc.exitcode})"
+                f"worker {w} (envs {self._describe(w)}, pid {proc.pid}) is gone, "
+                f"cannot send {cmd!r} (exit code {proc.exitcode})"
             ) from None
 
     def _by_worker(self, indices):
@@ -240,7 +246,10 @@ class BatchedSubprocVecEnv(VecEnv):
         return groups, order
 
     def _call(self, cmd, indices, *data):
-        """Send ``(cmd, (local indices, *data))`` to the workers holding ``indices``; their replies, per index in order."""
+        """Send ``(cmd, (local indices, *data))`` to the workers holding ``indices``.
+
+        Returns their replies, per index in order.
+        """
         groups, order = self._by_worker(indices)
         for w, local in groups.items():
             self._send(w, (cmd, (local, *data)), cmd)
@@ -326,7 +335,8 @@ class BatchedSubprocVecEnv(VecEnv):
     def get_images(self) -> Sequence[np.ndarray | None]:
         if self.render_mode != "rgb_array":
             warnings.warn(
-                f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images."
+                f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images.",
+                stacklevel=2,
             )
             return [None] * self.num_envs
         groups, order = self._by_worker(None)
