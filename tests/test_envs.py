@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import os
 import pickle
 import re
 import subprocess
@@ -70,10 +71,6 @@ def test_register_does_not_import_mujoco():
 
 def test_make_with_module_prefix_fresh_process():
     """gym.make("softarm_env:...") imports softarm_env, whose __init__ must call register_envs()."""
-    import softarm_env as pkg
-
-    if "register_envs" not in open(pkg.__file__).read():
-        pytest.skip("softarm_env/__init__.py does not call register_envs() yet (the lead adds it)")
     code = (
         "import gymnasium as gym; e = gym.make('softarm_env:SoftArmCatapult-v0'); "
         "e.reset(seed=0); e.step(e.action_space.sample())"
@@ -92,8 +89,13 @@ def test_make_with_module_prefix():
 def test_gymnasium_check_env(env_id):
     from gymnasium.utils.env_checker import check_env
 
-    env = make(env_id)
-    check_env(env.unwrapped, skip_render_check=True)
+    # With the render check: rgb_array renders offscreen (OSMesa headless, EGL with a GPU). check_env
+    # also makes the env from its spec in every render mode of the metadata; "human" needs a display,
+    # so without one the spec is detached and only the offscreen mode is checked.
+    env = make(env_id, render_mode="rgb_array", width=64, height=64).unwrapped
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        env.spec = None
+    check_env(env)
     env.close()
 
 

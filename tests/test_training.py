@@ -7,7 +7,6 @@ marked slow. Each run must leave a complete run folder whose model loads and act
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import subprocess
 import sys
@@ -32,16 +31,7 @@ ALL_COMBOS = [
 ]
 
 
-def _env_available(env_id):
-    from softarm_env.envs import ENV_SPECS
-
-    module = ENV_SPECS[env_id][0].split(":")[0]
-    return importlib.util.find_spec(module) is not None
-
-
 def _train(tmp_path, algo, env_id, n_envs=1):
-    if not _env_available(env_id):
-        pytest.skip(f"{env_id} is not implemented yet")
     cmd = [
         sys.executable,
         str(ROOT / "training" / "train.py"),
