@@ -105,6 +105,13 @@ def plot_runs(runs, out, window=50, title=None):
     axes[1].legend(fontsize=8)
     if title:
         fig.suptitle(title)
+    return _save(fig, out)
+
+
+def _save(fig, out):
+    """Write ``fig`` to the PNG ``out`` (folders created) and close it; returns the path."""
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -143,12 +150,7 @@ def plot_seed_bands(groups, out, reps=2_000, title=None):
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title)
-    fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def main(argv=None) -> int:
