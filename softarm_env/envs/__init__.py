@@ -17,20 +17,20 @@ Versions (Gymnasium's convention: a new id for every change of the dynamics or t
 
 from __future__ import annotations
 
-__all__ = ["ENV_SPECS", "ENV_IDS", "V1_KWARGS", "register_envs"]
+__all__ = ["ENV_SPECS", "ENV_IDS", "V1_KWARGS", "V1_TASK_KWARGS", "register_envs"]
 
 _REACH = "softarm_env.envs.reach:SoftArmReachEnv"
 _CATAPULT = "softarm_env.envs.catapult:SoftArmCatapultEnv"
 _SLEEVE = "softarm_env.envs.sleeve:SoftArmSleeveEnv"
 _V1_ROD = dict(backend="chain", n_elements=None)
 
-#: The registered keyword arguments of the -v1 ids (those that differ from the classes' -v0 defaults).
-V1_KWARGS = {
+#: The task keywords of the -v1 ids that differ from the classes' -v0 defaults (each env module
+#: exports its own as ``V1_KWARGS``): the settings the agents solved, and the observation read
+#: after the last physics step.
+V1_TASK_KWARGS = {
     "SoftArmReach-v1": dict(
-        _V1_ROD,
-        sleeve="ideal",
-        # The task the Reach agent solved: mixed workspace / optimal-length targets, the precision
-        # and l* observations, success only with the arm within 5 % of l*.
+        # Mixed workspace / optimal-length targets, the precision and l* observations, success
+        # only with the arm within 5 % of l*.
         target_mode="mixed",
         precision_observation=True,
         optimal_length_tolerance=0.05,
@@ -38,8 +38,16 @@ V1_KWARGS = {
         length_weight=1.0,
         synchronous_observation=True,
     ),
-    "SoftArmCatapult-v1": dict(_V1_ROD, synchronous_observation=True),
-    "SoftArmSleeve-v1": dict(_V1_ROD, sleeve="ideal", synchronous_observation=True),
+    "SoftArmCatapult-v1": dict(synchronous_observation=True),
+    "SoftArmSleeve-v1": dict(synchronous_observation=True),
+}
+
+#: The registered keyword arguments of the -v1 ids: the chain rod (the ideal sleeve where the rod
+#: slides) and the task keywords.
+V1_KWARGS = {
+    "SoftArmReach-v1": dict(_V1_ROD, sleeve="ideal", **V1_TASK_KWARGS["SoftArmReach-v1"]),
+    "SoftArmCatapult-v1": dict(_V1_ROD, **V1_TASK_KWARGS["SoftArmCatapult-v1"]),
+    "SoftArmSleeve-v1": dict(_V1_ROD, sleeve="ideal", **V1_TASK_KWARGS["SoftArmSleeve-v1"]),
 }
 
 #: id -> (entry point, max_episode_steps, kwargs). The time limits are the documented episode ends.

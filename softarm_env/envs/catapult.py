@@ -12,6 +12,7 @@ from ..elastica import energy_difference, energy_release
 from ..elastica._elliptic import TWO_PI
 from ..elastica.tables import ballistic_landing, branch_table
 from ..models import ArmModel, ArmParams, Damping
+from . import V1_TASK_KWARGS
 from .base import SoftArmEnv, arm_kwargs
 from .validation import (
     check_bool,
@@ -28,7 +29,7 @@ __all__ = ["SoftArmCatapultEnv", "V1_KWARGS"]
 #: training/hyperparams/sac.yml train_env_kwargs); the three shaping weights stay off (in
 #: training they slowed learning down). What v1 changes is the observation: read after the last
 #: physics step.
-V1_KWARGS = dict(synchronous_observation=True)
+V1_KWARGS = V1_TASK_KWARGS["SoftArmCatapult-v1"]
 
 _ENERGY_TABLE_POINTS = 41
 _MAX_FLIGHT_STEPS = 1000  # control steps (20 s at the defaults): a bound, flights last < 1 s

@@ -14,6 +14,7 @@ from ..elastica.tables import SnapAngleTable, branch_prediction, branch_predicti
 from ..models import ArmModel, Damping
 from ..models.backends import resolve_backend, resolve_elements
 from ..models.params import PRESETS
+from . import V1_TASK_KWARGS
 from .base import SoftArmEnv, arm_kwargs
 from .validation import check_bool, check_choice, check_number, check_range
 
@@ -22,14 +23,7 @@ __all__ = ["SoftArmReachEnv", "optimal_arm_table", "V1_KWARGS"]
 #: The keyword arguments of SoftArmReach-v1 that are not the -v0 defaults: the task the shipped
 #: agent was trained on (training/hyperparams/sac.yml) with synchronous observations. The
 #: setpoint action mode and the reaching-arm observation are left out: neither helped in training.
-V1_KWARGS = dict(
-    target_mode="mixed",
-    precision_observation=True,
-    optimal_length_tolerance=0.05,
-    optimal_length_observation=True,
-    length_weight=1.0,
-    synchronous_observation=True,
-)
+V1_KWARGS = V1_TASK_KWARGS["SoftArmReach-v1"]
 
 TARGET_MODES = ("workspace", "optimal", "mixed")
 ACTION_MODES = ("velocity", "setpoint")

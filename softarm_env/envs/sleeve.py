@@ -16,6 +16,7 @@ from scipy.interpolate import CubicSpline
 from ..elastica.sleeve_static import sleeve_equilibrium_load
 from ..elastica.tables import branch_prediction, branch_prediction_tabulated, equilibrium_load_table
 from ..models import ArmModel, ArmParams, Damping
+from . import V1_TASK_KWARGS
 from .base import SoftArmEnv, arm_kwargs
 from .validation import check_number, check_range
 
@@ -24,7 +25,7 @@ __all__ = ["SoftArmSleeveEnv", "transition_load_table", "V1_KWARGS"]
 #: The keyword arguments of SoftArmSleeve-v1 that are not the -v0 defaults: the shipped agent
 #: was trained on the default task (training/hyperparams/sac.yml), so v1 changes only the
 #: observation, read after the last physics step.
-V1_KWARGS = dict(synchronous_observation=True)
+V1_KWARGS = V1_TASK_KWARGS["SoftArmSleeve-v1"]
 
 _N_PTR_NODES = 5
 # Loose settings of transition_load: the observation needs p_tr to ~2 %, not the thesis' 5e-4.
