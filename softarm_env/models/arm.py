@@ -69,7 +69,12 @@ per-step code reads are cached views. In slide="locked" ``step`` is one
 the exit vertex, see ``_init_channel_window``), the configurational force and the tip damper
 before every physics step (~3 us per physics step, against ~150 us for mj_step in the Reach set-up).
 
-Sleeve exit (slide="feed" / "free"): the channel acts on the vertices' material coordinate xi
+Ideal sleeve (chain, sleeve="ideal", see ``ideal_sleeve``): hinge stiffnesses that follow the
+slide, and the exit force sum w M^2/(2B) of the exit hinges, both updated before every physics step.
+
+Legacy sleeve of the -v0 flex rod (slide="feed" / "free", sleeve=None; kept bit for bit for the
+frozen -v0 ids, in ``exit_profile`` and the ``_*channel*`` / ``_update_exit_force`` methods): the
+channel acts on the vertices' material coordinate xi
 from the exit, with the compliant exit profile of :func:`exit_profile`, so the bending length is
 l (to the resolution of the rod) at every slide position. The configurational force M_e^2/(2B)
 of the exit is computed in both sleeve modes. In slide="free" it acts on the slide. In
@@ -342,6 +347,8 @@ class ArmModel:
                 self._qfrc_applied[self._slide_dadr] = 0.0
             step(m, d)
 
+    # ----------------------------------------------------------------------------------------------
+    # Legacy: the transverse-spring channel of the -v0 flex rod (see the module docstring)
     def _init_channel_window(self):
         """Precompute what :meth:`_update_channel` needs to update only the exit vertex.
 
@@ -367,8 +374,6 @@ class ArmModel:
         # Vertices farther than this (in xi) from the window are certainly at one of the two
         # constants (rounding of s - offset is ~1e-17 m); the window holds one vertex, two at most.
         self._chan_margin = 1e-9 * self.element_length
-        g = self._gravity
-        self._gx, self._gy = float(g[0]), float(g[1])
 
     def _interp_exit(self, x):
         """``np.interp(x, taper_x, taper_k)`` for a scalar, the same floating-point operations (bitwise)."""
@@ -445,25 +450,15 @@ class ArmModel:
         self._configurational_force = f
 
     def _end_moment(self):
-        """Moment about the exit (the origin) of the force the tip mass exerts on the rod end.
+        """Moment about the exit (the origin) of the force the tip mass exerts on the rod end."""
+        return self._tip_force_moment_about(0.0, 0.0)
+
+    def _tip_force_moment_about(self, x0, y0):
+        """Moment about (x0, y0) [m] of the force the tip mass exerts on the rod end.
 
         F = m (g - a) - c v from the tip's own equation of motion (a: the acceleration of the last
         step, which the discrete integrator stores in qacc; c: the tip dofs' damping).
         """
-        ta = self._tip_dadr
-        vx, vy = self._qvel[ta : ta + 2].tolist()
-        if self.data.time > 0.0:
-            ax, ay = self._qacc[ta : ta + 2].tolist()
-        else:
-            ax = ay = 0.0
-        c = float(self._dof_damping[ta])
-        fx = self._tip_mass * (self._gx - ax) - c * vx
-        fy = self._tip_mass * (self._gy - ay) - c * vy
-        px, py = self._xpos[self._rod_last, :2].tolist()
-        return px * fy - py * fx
-
-    def _tip_force_moment_about(self, x0, y0):
-        """Moment about (x0, y0) [m] of the force the tip mass exerts on the rod end (see ``_end_moment``)."""
         ta = self._tip_dadr
         vx, vy = self._qvel[ta : ta + 2].tolist()
         ax, ay = self._qacc[ta : ta + 2].tolist() if self.data.time > 0.0 else (0.0, 0.0)
