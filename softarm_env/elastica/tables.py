@@ -388,25 +388,21 @@ class BranchSurface:
 
     @staticmethod
     def _interp(tx, ty, i, wr, j, wc):
+        return BranchSurface._weighted(tx, i, wr, j, wc), BranchSurface._weighted(ty, i, wr, j, wc)
+
+    @staticmethod
+    def _weighted(t, i, wr, j, wc):
         # unrolled (this runs inside env.step): the sums in the order of a loop over the 4 rows
         c0, c1, c2, c3 = wc
         w0, w1, w2, w3 = wr
         j1, j2, j3 = j + 1, j + 2, j + 3
-        a, b, c, d = tx[i], tx[i + 1], tx[i + 2], tx[i + 3]
-        x = (
+        a, b, c, d = t[i], t[i + 1], t[i + 2], t[i + 3]
+        return (
             w0 * (c0 * a[j] + c1 * a[j1] + c2 * a[j2] + c3 * a[j3])
             + w1 * (c0 * b[j] + c1 * b[j1] + c2 * b[j2] + c3 * b[j3])
             + w2 * (c0 * c[j] + c1 * c[j1] + c2 * c[j2] + c3 * c[j3])
             + w3 * (c0 * d[j] + c1 * d[j1] + c2 * d[j2] + c3 * d[j3])
         )
-        a, b, c, d = ty[i], ty[i + 1], ty[i + 2], ty[i + 3]
-        y = (
-            w0 * (c0 * a[j] + c1 * a[j1] + c2 * a[j2] + c3 * a[j3])
-            + w1 * (c0 * b[j] + c1 * b[j1] + c2 * b[j2] + c3 * b[j3])
-            + w2 * (c0 * c[j] + c1 * c[j1] + c2 * c[j2] + c3 * c[j3])
-            + w3 * (c0 * d[j] + c1 * d[j1] + c2 * d[j2] + c3 * d[j3])
-        )
-        return x, y
 
     def tip(self, load_ratio, alpha):
         """(x, y) / l on the primary branch at (P/Pcr, alpha), or None where the branch does not exist."""
