@@ -52,7 +52,7 @@ DIGESTS = {  # case: (digest, episode ends)
     "reach_setpoint": ("09d2972e15b75dd9767c5d1072f365daf15e1485bd94394fcf7254417586b781", 3),
     "reach_optimal": ("10f1c833ef437b3ce6d8314e554fe700d9ec5fed1f19da08c572f4b19c5255f9", 3),
     "reach_mixed": ("9efd5485fc3cc3a0125c3ed0d9c07756fffefd85d2de4f1e06b034d22a5e4720", 3),
-    "catapult_v1": ("39cdc26ff50d9911a5243f8ac331a4e019047c2d53567483a6c82460757a2ed7", 34),
+    "catapult_v1": ("cf9863dd0f4a2867ab19c68c29adada3f0402ca011ae30164b28a198e51e7630", 34),
     "reach_v1": ("86845dfa38029dbbc5357ed1c3d0da6675c5a15a353b66fc80f6aea40404c77e", 3),
     "sleeve_v1": ("5b9fc216c3bd89f934a4ec6b232eba0bd70c9e83c9245c408fc6617094c7c7f6", 4),
 }
@@ -169,10 +169,10 @@ VALUES = {  # case: rollout_values(case) on the digests' recording platform
     },
     "catapult_v1": {
         "ends": 34,
-        "return": 0.6054329597453292,
-        "first_return": -0.04625589915941153,
-        "tip": [-0.0051177234775033435, -0.41537765090639645],
-        "obs": [-0.014833981171250343, -1.2039932012557983, 0.018681570887565613, -0.6351935863494873],
+        "return": 0.23833419709475945,
+        "first_return": -0.033397612542560906,
+        "tip": [0.004436385330919604, -0.41567530430093463],
+        "obs": [0.012859088368713856, -1.2048559188842773, 0.0010005348594859242, -0.6358169913291931],
     },
     "reach_v1": {
         "ends": 3,

@@ -38,7 +38,9 @@ V1_TASK_KWARGS = {
         length_weight=1.0,
         synchronous_observation=True,
     ),
-    "SoftArmCatapult-v1": dict(synchronous_observation=True),
+    # One agent for the loads a real arm sees: P/Pcr ~ U(1.5, 8) per episode (observed), so the
+    # snap angle and the released energy change from throw to throw.
+    "SoftArmCatapult-v1": dict(load_ratio_range=(1.5, 8.0), synchronous_observation=True),
     "SoftArmSleeve-v1": dict(synchronous_observation=True),
 }
 

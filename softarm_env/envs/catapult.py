@@ -24,11 +24,9 @@ from .validation import (
 
 __all__ = ["SoftArmCatapultEnv", "V1_KWARGS"]
 
-#: The keyword arguments of SoftArmCatapult-v1 that are not the -v0 defaults. The shipped agent
-#: was evaluated on the default task (its exploring starts and fast flight are training aids,
-#: training/hyperparams/sac.yml train_env_kwargs); the three shaping weights stay off (in
-#: training they slowed learning down). What v1 changes is the observation: read after the last
-#: physics step.
+#: The keyword arguments of SoftArmCatapult-v1 that are not the -v0 defaults: the load ratio
+#: sampled per episode over P/Pcr 1.5-8, and the observation read after the last physics step.
+#: The three shaping weights stay off (in training they slowed learning down).
 V1_KWARGS = V1_TASK_KWARGS["SoftArmCatapult-v1"]
 
 _ENERGY_TABLE_POINTS = 41
@@ -181,8 +179,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
       300-step episodes, non-negative shaping potentials frozen in flight and off by default,
       and the training aids `start_wind_up` and `fast_flight`; the clamp servo's armature (its
       saturated force chattered between the limits, `models.builder._servo_armature`).
-    * v1: synchronous observations (the tip is read after the last physics step); the task is
-      v0's, which the shipped agent solved (``V1_KWARGS``). Rod: body chain (backend chain).
+    * v1: the load ratio sampled per episode, P/Pcr ~ U(1.5, 8) (`load_ratio_range`); synchronous
+      observations (the tip is read after the last physics step) (``V1_KWARGS``). Rod: body
+      chain (backend chain).
     """
 
     _reward_keys = (
