@@ -53,7 +53,7 @@ DIGESTS = {  # case: (digest, episode ends)
     "reach_optimal": ("10f1c833ef437b3ce6d8314e554fe700d9ec5fed1f19da08c572f4b19c5255f9", 3),
     "reach_mixed": ("9efd5485fc3cc3a0125c3ed0d9c07756fffefd85d2de4f1e06b034d22a5e4720", 3),
     "catapult_v1": ("cf9863dd0f4a2867ab19c68c29adada3f0402ca011ae30164b28a198e51e7630", 34),
-    "reach_v1": ("86845dfa38029dbbc5357ed1c3d0da6675c5a15a353b66fc80f6aea40404c77e", 3),
+    "reach_v1": ("33bae31b581db34af6c5b0b0fdec38dbd71ea44668844afec17d4cb42c7da72e", 3),
     "sleeve_v1": ("5b9fc216c3bd89f934a4ec6b232eba0bd70c9e83c9245c408fc6617094c7c7f6", 4),
 }
 
@@ -176,10 +176,10 @@ VALUES = {  # case: rollout_values(case) on the digests' recording platform
     },
     "reach_v1": {
         "ends": 3,
-        "return": -593.6008281611636,
-        "first_return": -159.1717140383484,
-        "tip": [0.057457248966463724, -0.3215185811481259],
-        "obs": [0.13680297136306763, -0.765520453453064, 0.02359018661081791, -0.09440764784812927],
+        "return": -694.4528829200091,
+        "first_return": -75.52580561608923,
+        "tip": [0.06365837713100318, -0.3800603796013716],
+        "obs": [0.14146305620670319, -0.8445786237716675, 0.0061461408622562885, -0.1153031587600708],
     },
     "sleeve_v1": {
         "ends": 4,

@@ -188,6 +188,8 @@ def test_reset_options_give_the_same_start_for_every_seed(env_id):
     kw, options = FIXED_START[_family(env_id)]
     env = gym.make(env_id, **kw)
     u = env.unwrapped
+    if getattr(u, "load_length_range", None):  # the Reach load, drawn per episode
+        options = {**options, "load_length": 0.1}
     starts = []
     for seed in (0, 1, 2):
         obs, info = env.reset(seed=seed, options=options)
@@ -394,28 +396,30 @@ EXPERIMENTAL = {
     },
     "SoftArmSleeve": set(),
 }
-SOLVED_TASK = {
+V1_TASK = {
     "SoftArmReach": dict(
         target_mode="mixed",
         precision_observation=True,
         optimal_length_tolerance=0.05,
         optimal_length_observation=True,
         length_weight=1.0,
+        load_length_range=(0.08, 0.11),
+        length_range=(0.18, 0.45),
     ),
-    "SoftArmCatapult": {},
+    "SoftArmCatapult": {"load_ratio_range": (1.5, 8.0)},
     "SoftArmSleeve": {},
 }
 PHYSICS_KEYS = {"backend", "n_elements", "sleeve"}
 
 
 @pytest.mark.parametrize("env_id", V0_IDS)
-def test_v1_kwargs_are_the_solved_task_with_synchronous_observations(env_id):
+def test_v1_kwargs_are_the_v1_task_with_synchronous_observations(env_id):
     family = _family(env_id)
     module = importlib.import_module(MODULES[family])
     v1 = module.V1_KWARGS
     params = inspect.signature(_klass(env_id).__init__).parameters
     assert set(v1) <= set(params)
-    assert v1 == {**SOLVED_TASK[family], "synchronous_observation": True}
+    assert v1 == {**V1_TASK[family], "synchronous_observation": True}
     assert not set(v1) & EXPERIMENTAL[family]
     for key, value in v1.items():
         assert value != params[key].default, key  # only what differs from -v0

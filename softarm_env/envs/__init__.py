@@ -36,6 +36,10 @@ V1_TASK_KWARGS = {
         optimal_length_tolerance=0.05,
         optimal_length_observation=True,
         length_weight=1.0,
+        # The load length l_P = sqrt(B/P) sampled per episode over 0.08-0.11 m (tip mass 1.1-2.1 kg),
+        # so that l* = l_P lambda*(phi) moves over 0.18-0.44 m; the length range holds all of them.
+        load_length_range=(0.08, 0.11),
+        length_range=(0.18, 0.45),
         synchronous_observation=True,
     ),
     # One agent for the loads a real arm sees: P/Pcr ~ U(1.5, 8) per episode (observed), so the

@@ -20,8 +20,8 @@ from .validation import check_bool, check_choice, check_number, check_range
 
 __all__ = ["SoftArmReachEnv", "optimal_arm_table", "V1_KWARGS"]
 
-#: The keyword arguments of SoftArmReach-v1 that are not the -v0 defaults: the task the shipped
-#: agent was trained on (training/hyperparams/sac.yml) with synchronous observations. The
+#: The keyword arguments of SoftArmReach-v1 that are not the -v0 defaults: the task of the -v0
+#: agent (training/hyperparams/sac.yml) over a range of loads, with synchronous observations. The
 #: setpoint action mode and the reaching-arm observation are left out: neither helped in training.
 V1_KWARGS = V1_TASK_KWARGS["SoftArmReach-v1"]
 
@@ -177,14 +177,16 @@ class SoftArmReachEnv(SoftArmEnv):
 
     ## Starting State
     Straight rod at rest, alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`) rad, l0 ~
-    U(`length_range`). Target: workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi,
+    U(`length_range`); with `load_length_range`, the load length l_P ~ U(`load_length_range`)
+    (tip mass B / (g l_P^2)), so that l*(phi) = l_P lambda*(phi) moves with the load. Target: workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi,
     min(0.95 alpha_s(l_t), pi)), side ~ U{-1, +1}; the target is the stable elastica tip at
     (side alpha_t, l_t). Optimal mode: phi ~ U(`optimal_phi_range`), side ~ U{-1, +1}; the target
     is (1 - `optimal_margin`) r_max(phi) in direction side phi. Mixed mode: either, with
     probability 1/2 each.
 
     `reset(options=...)` fixes any of these draws (the others are drawn as above):
-    `"clamp_angle"` alpha0 [rad, in [-pi, pi]], `"length"` l0 [m, in `length_range`], and the
+    `"clamp_angle"` alpha0 [rad, in [-pi, pi]], `"length"` l0 [m, in `length_range`],
+    `"load_length"` l_P [m, in `load_length_range`, when that is set], and the
     target either by `"target_configuration"` (alpha_t, l_t) [rad, m] (the stable elastica tip at
     that clamp angle and length, the sign of alpha_t the side; l_t in `length_range`, 0 < |alpha_t|
     <= min(alpha_s(l_t), pi)) or by `"target_direction"` phi [rad] (the optimal-mode target in
@@ -203,6 +205,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
     <sleeve>
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
+    | `load_length_range`    | tuple | `None`                                   | m     | sqrt(B/P) sampled uniformly at each reset (the tip mass set accordingly), within (0, 10]; None: `load_length` in every episode |
     | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
     | `target_mode`          | str   | `"workspace"`                            | -     | "workspace", "optimal" or "mixed" |
     | `optimal_phi_range`    | tuple | `(0.7853981633974483, 2.356194490192345)` | rad  | target directions in optimal mode, within [pi/4, 0.79 pi] |
@@ -246,7 +249,9 @@ class SoftArmReachEnv(SoftArmEnv):
       also when it returns the arm into `length_range`.
     * v1: the task the shipped agent solved: `target_mode="mixed"`, `precision_observation`,
       `optimal_length_observation`, `optimal_length_tolerance=0.05`, `length_weight=1`
-      (``V1_KWARGS``), and synchronous observations (the tip is read after the last physics step).
+      (``V1_KWARGS``), the load sampled per episode (`load_length_range=(0.08, 0.11)`,
+      `length_range=(0.18, 0.45)`), and synchronous observations (the tip is read after the last
+      physics step).
       Rod: body chain (backend chain), ideal sleeve.
     """
 
@@ -267,6 +272,7 @@ class SoftArmReachEnv(SoftArmEnv):
         n_elements: int | None = 10,
         sleeve: str | None = None,
         load_length: float = 0.1,
+        load_length_range: tuple | None = None,
         length_range: tuple = (0.2, 0.42),
         target_mode: str = "workspace",
         optimal_phi_range: tuple = (0.7853981633974483, 2.356194490192345),
@@ -310,6 +316,15 @@ class SoftArmReachEnv(SoftArmEnv):
         self._check_rod(kwargs)
         n_resolved = resolve_elements(n_elements, resolve_backend(backend))
         self._load_length = check_number("load_length", load_length, 0.0, 10.0, low_open=True)
+        # None: every episode has load_length (no draw, so the -v0 rollouts are unchanged)
+        self._load_length_range = (
+            None
+            if load_length_range is None
+            else check_range("load_length_range", load_length_range, 0.0, 10.0)
+        )
+        if self._load_length_range is not None and self._load_length_range[0] <= 0.0:
+            raise ValueError(f"load_length_range must have low > 0 [m], got {load_length_range!r}")
+        s_lo, s_hi = self._load_length_range or (self._load_length, self._load_length)
         l_min, l_max = check_range("length_range", length_range, 0.0, 10.0, allow_equal=False)
         if l_min <= 0.0:
             raise ValueError(f"length_range must have l_min > 0 [m], got {length_range!r}")
@@ -382,11 +397,13 @@ class SoftArmReachEnv(SoftArmEnv):
         )
         if self._mode != "workspace":
             lengths, _, _ = optimal_arm_table(*self._phi_range)
-            need = [float(lengths(p)) * self._load_length for p in np.linspace(*self._phi_range, 33)]
-            if min(need) < l_min or max(need) > l_max:
+            unit = [float(lengths(p)) for p in np.linspace(*self._phi_range, 33)]
+            need = (min(unit) * s_lo, max(unit) * s_hi)
+            if need[0] < l_min or need[1] > l_max:
+                which = "load_length" if self._load_length_range is None else "load_length_range"
                 raise ValueError(
-                    f"length_range must contain the optimal lengths [{min(need):.4g}, {max(need):.4g}] m of "
-                    f"optimal_phi_range {self._phi_range!r} for load_length {self._load_length} m; got {length_range!r}"
+                    f"length_range must contain the optimal lengths [{need[0]:.4g}, {need[1]:.4g}] m of "
+                    f"optimal_phi_range {self._phi_range!r} for {which} [{s_lo}, {s_hi}] m; got {length_range!r}"
                 )
         import mujoco
 
@@ -397,7 +414,8 @@ class SoftArmReachEnv(SoftArmEnv):
         self._tip_base_damping_floats = tuple(self._tip_base_damping.tolist())
         self._dof_damping = m.dof_damping  # one view (an MjModel attribute builds a new array on each access)
         self._tip_mass = tip_mass
-        self._alpha_s = SnapAngleTable(min(self.load_ratio_at(l_max), 25.0))
+        # tabulated up to the heaviest load of the range
+        self._alpha_s = SnapAngleTable(min(4.0 * l_max * l_max / (math.pi**2 * s_lo * s_lo), 25.0))
         self._branch = 0
         self._target = np.zeros(2)
         self._txy = (0.0, 0.0)
@@ -468,6 +486,16 @@ class SoftArmReachEnv(SoftArmEnv):
         return self._length_range
 
     @property
+    def load_length_range(self):
+        """(low, high) [m] of the load length sampled at each reset, or None (fixed load)."""
+        return self._load_length_range
+
+    @property
+    def load_length(self):
+        """The episode's load length l_P = sqrt(B/P) [m]."""
+        return self._load_length
+
+    @property
     def optimal_configuration(self):
         """(alpha* [rad], l* [m]) for the current target (see the class docstring)."""
         return self._opt
@@ -522,7 +550,14 @@ class SoftArmReachEnv(SoftArmEnv):
         arm = reaching_arm(phi, math.hypot(x, y) / s, (self._length_range[0] / s, self._length_range[1] / s))
         return (math.copysign(arm.alpha, x), arm.arm_length * s)
 
-    _reset_option_keys = ("clamp_angle", "length", "target_configuration", "target_direction")
+    _reset_option_keys = ("clamp_angle", "length", "load_length", "target_configuration", "target_direction")
+
+    def _set_load_length(self, load_length):
+        """The load of the episode: l_P = sqrt(B/P) [m], so the tip mass is m = B / (g l_P^2)."""
+        self._load_length = load_length
+        self._tip_mass = self._bending / (self._g * load_length * load_length)
+        self._load = self._tip_mass * self._g
+        self._set_tip_mass(self._tip_mass)
 
     def _parse_reset_options(self, options):
         out = {}
@@ -531,6 +566,10 @@ class SoftArmReachEnv(SoftArmEnv):
             out["clamp_angle"] = check_number("options['clamp_angle']", options["clamp_angle"], -math.pi, math.pi)
         if "length" in options:
             out["length"] = check_number("options['length']", options["length"], l_min, l_max)
+        if "load_length" in options:
+            if self._load_length_range is None:
+                raise ValueError("options['load_length'] needs load_length_range (the load is fixed at load_length)")
+            out["load_length"] = check_number("options['load_length']", options["load_length"], *self._load_length_range)
         if "target_configuration" in options and "target_direction" in options:
             raise ValueError("options may hold target_configuration or target_direction, not both")
         if "target_configuration" in options:
@@ -566,6 +605,9 @@ class SoftArmReachEnv(SoftArmEnv):
         else:
             alpha0 = float(rng.uniform(-self._noise, self._noise)) if self._noise > 0 else 0.0  # U(-s, s) rad
         ell0 = opts["length"] if "length" in opts else float(rng.uniform(l_min, l_max))  # l0 ~ U(length_range)
+        if self._load_length_range is not None:
+            s = opts["load_length"] if "load_length" in opts else float(rng.uniform(*self._load_length_range))
+            self._set_load_length(s)  # l_P ~ U(load_length_range), before the target that depends on it
         self._sample_target(opts.get("target_configuration"), opts.get("target_direction"))
         self.arm.reset(alpha=alpha0, length=ell0)
         self._success = False
