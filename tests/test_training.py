@@ -231,3 +231,47 @@ def test_open_loop_baseline_on_the_evaluation_episodes():
     assert m["search_mean_landing_distance"] == pytest.approx(search, abs=1e-12)
     mixed = dataclasses.replace(agent, env_kwargs={**agent.env_kwargs, "load_ratio_range": [3, 4]})
     assert open_loop_metrics(mixed, episodes=1, seed=0, **grid) is None
+
+
+def test_evaluate_per_load_with_a_reused_open_loop_table(tmp_path, monkeypatch):
+    """--load-ratios: the agent and every baseline at each fixed load on the same episodes; the
+    open-loop searches are kept in --open-loop-table and reused by a second evaluation."""
+    import functools
+    import json
+
+    import softarm_env.baselines as baselines
+    from softarm_env.demo import MODELS_DIR
+    from training.aggregate import seed_metrics
+    from training.evaluate import main as evaluate_main
+
+    model = MODELS_DIR / "SoftArmCatapult-v0"
+    if not (model / "model.zip").is_file():
+        pytest.skip("no shipped Catapult agent")
+    small = functools.partial(baselines.best_open_loop_throw, speeds=(1.0,), release_steps=(120, 140), refine=0)
+    monkeypatch.setattr(baselines, "best_open_loop_throw", small)
+    table = tmp_path / "open_loop.json"
+    args = ["--model", str(model), "--episodes", "1", "--no-video", "--open-loop", "--open-loop-table", str(table)]
+    args += ["--load-ratios", "2", "5"]
+    assert evaluate_main([*args, "--json", str(tmp_path / "a.json")]) == 0
+    first = json.loads((tmp_path / "a.json").read_text())
+    assert set(first["per_load"]) == {"2", "5"}
+    loads = sorted(json.loads(key)[1] for key in json.loads(table.read_text()))
+    assert loads == [2.0, 3.0, 5.0]  # and the agent's own load (-v0: P/Pcr = 3) for the top level
+
+    def no_search(*a, **k):
+        raise AssertionError("the stored search was not reused")
+
+    monkeypatch.setattr(baselines, "best_open_loop_throw", no_search)
+    assert evaluate_main([*args, "--json", str(tmp_path / "b.json")]) == 0
+    second = json.loads((tmp_path / "b.json").read_text())
+    for r in ("2", "5"):
+        a, b = first["per_load"][r], second["per_load"][r]
+        assert a == b  # deterministic policy, same episodes, the stored throw
+        assert set(a["baselines"]) == {"elastica_scripted", "rigid_arm", "open_loop"}
+        assert a["baselines"]["open_loop"]["release_step"] in (120, 140)
+    heavy, light = first["per_load"]["5"], first["per_load"]["2"]
+    assert heavy["baselines"]["elastica_scripted"] != light["baselines"]["elastica_scripted"]  # the load changed
+    m = seed_metrics(first)
+    agent, ol = first["per_load"]["5"]["mean_landing_distance"], heavy["baselines"]["open_loop"]["mean_landing_distance"]
+    assert m["per_load.5.fraction_of_open_loop"] == pytest.approx(agent / ol)
+    assert "per_load.2.mean_landing_distance" in m and "per_load.2.fraction_of_elastica_scripted" in m

@@ -4,8 +4,9 @@
 
 Each input is an evaluation JSON of ``training/evaluate.py`` for one training seed (100 held-out
 episodes). Every task metric of an input (``mean_landing_distance``, ``success_rate``,
-``mean_final_error``, ..., and those of an evaluation mode's block as ``"<mode>_mode.<metric>"``)
-is one score per seed; across seeds the interquartile mean (``rliable.metrics.aggregate_iqm``) and
+``mean_final_error``, ..., those of an evaluation mode's block as ``"<mode>_mode.<metric>"`` and
+those at a fixed load ratio as ``"per_load.R.<metric>"``, see :func:`seed_metrics`) is one score
+per seed; across seeds the interquartile mean (``rliable.metrics.aggregate_iqm``) and
 its 95 % stratified-bootstrap confidence interval (``rliable.library.get_interval_estimates``)
 are reported. The output JSON holds the top-level keys of the shipped agent's own evaluation
 (``--shipped``, default the first input: ``training/results_table.py`` reads them as before), plus
@@ -35,12 +36,24 @@ METRICS = (
 REPS = 10_000  # bootstrap replications (rliable's default, 50 000, is slow: arch resamples in a Python loop)
 
 
+def _block_metrics(prefix, block):
+    return {f"{prefix}{k}": float(block[k]) for k in METRICS if isinstance(block.get(k), (int, float))}
+
+
 def seed_metrics(ev: dict) -> dict:
-    """{metric: value} of one evaluation JSON: the METRICS at the top level and in each ``*_mode`` block."""
-    out = {k: float(ev[k]) for k in METRICS if isinstance(ev.get(k), (int, float))}
+    """{metric: value} of one evaluation JSON: the METRICS at the top level, in each ``*_mode``
+    block (``"<mode>_mode.<metric>"``) and at each load ratio R of ``per_load``
+    (``"per_load.R.<metric>"``, with ``"per_load.R.fraction_of_<baseline>"``: the agent's landing
+    distance over that baseline's on the same episodes)."""
+    out = _block_metrics("", ev)
     for block, sub in ev.items():
         if block.endswith("_mode") and isinstance(sub, dict):
-            out.update({f"{block}.{k}": float(sub[k]) for k in METRICS if isinstance(sub.get(k), (int, float))})
+            out.update(_block_metrics(f"{block}.", sub))
+    for r, sub in (ev.get("per_load") or {}).items():
+        out.update(_block_metrics(f"per_load.{r}.", sub))
+        for name, base in (sub.get("baselines") or {}).items():
+            if name != "rigid_arm" and base.get("mean_landing_distance") and "mean_landing_distance" in sub:
+                out[f"per_load.{r}.fraction_of_{name}"] = sub["mean_landing_distance"] / base["mean_landing_distance"]
     return out
 
 

@@ -15,13 +15,19 @@ metrics}; distances are in the env's units (landing distance / l; final error in
 JSON path with ``.mp4``; ``--no-video`` skips it). ``--open-loop`` (Catapult at one load ratio)
 adds the baseline ``open_loop``: the best constant-speed throw with a fixed release step
 (``softarm_env.baselines.best_open_loop_throw``), searched on the training seeds 0-4, thrown on the
-same evaluation episodes.
+same evaluation episodes; ``--open-loop-table PATH`` keeps the searched throws in a JSON file (keyed
+by env id, env kwargs, load ratio and search seeds) and reuses them, so that the agents of several
+training seeds are compared with one search per load. ``--load-ratios R ...`` (Catapult) also
+evaluates the agent and every baseline at each fixed load ratio P/Pcr = R, on the same episodes
+for each, filed under ``per_load`` {"R": metrics}.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib
+import inspect
 import json
 import sys
 import time
@@ -52,6 +58,15 @@ def build_parser():
         action="store_true",
         help="Catapult: also the best open-loop throw (searched on seeds 0-4, minutes), on the same episodes",
     )
+    p.add_argument("--open-loop-table", default=None, help="JSON of the searched open-loop throws (reused, extended)")
+    p.add_argument(
+        "--load-ratios",
+        nargs="*",
+        type=float,
+        default=[],
+        metavar="R",
+        help="Catapult: also evaluate at each fixed load ratio P/Pcr = R (under per_load)",
+    )
     p.add_argument(
         "--env-kwargs",
         nargs="*",
@@ -62,25 +77,47 @@ def build_parser():
     return p
 
 
-def open_loop_metrics(agent, episodes, seed, search_seeds=range(5), **search):
+def _has_load_ratio(agent):
+    from softarm_env.envs import ENV_SPECS
+
+    module, cls = ENV_SPECS[agent.env_id][0].split(":")
+    return "load_ratio_range" in inspect.signature(getattr(importlib.import_module(module), cls)).parameters
+
+
+def _searched_throw(table, env_id, load_ratio, search_seeds, env_kwargs, search):
+    """``best_open_loop_throw`` without its grid, read from the JSON file ``table`` when it holds
+    this search, else run (and added to ``table``); ``table`` None: always run."""
+    from softarm_env.baselines import best_open_loop_throw
+
+    key = json.dumps([env_id, load_ratio, list(search_seeds), env_kwargs, search], sort_keys=True, default=float)
+    path = Path(table) if table else None
+    stored = json.loads(path.read_text()) if path and path.is_file() else {}
+    if key not in stored:
+        best = best_open_loop_throw(env_id, load_ratio, seeds=search_seeds, **env_kwargs, **search)
+        stored[key] = {k: v for k, v in best.items() if k != "grid"}
+        if path:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(stored, indent=1))
+    return stored[key]
+
+
+def open_loop_metrics(agent, episodes, seed, search_seeds=range(5), table=None, **search):
     """Metrics of the best open-loop throw at the agent's load ratio on the episodes ``seed + k``,
     with its ``speed`` and ``release_step`` and the ``search_mean_landing_distance`` over
-    ``search_seeds``; ``search`` goes to ``best_open_loop_throw`` (its grid). None unless the
-    agent's env is a Catapult with one load ratio."""
-    import inspect
+    ``search_seeds``; ``search`` goes to ``best_open_loop_throw`` (its grid), ``table`` is the
+    JSON file of searched throws (see the module doc). None unless the agent's env is a Catapult
+    with one load ratio."""
+    from softarm_env.baselines import OpenLoopThrowPolicy, evaluate
 
-    from softarm_env.baselines import OpenLoopThrowPolicy, best_open_loop_throw, evaluate
-
+    if not _has_load_ratio(agent):
+        return None
     env = agent.make_env()
     try:
-        params = inspect.signature(type(env.unwrapped)).parameters
-        if "load_ratio_range" not in params:
-            return None
-        kwargs = dict(agent.env_kwargs)
-        lo, hi = kwargs.pop("load_ratio_range", params["load_ratio_range"].default)
+        kwargs = {k: v for k, v in agent.env_kwargs.items() if k != "load_ratio_range"}
+        lo, hi = env.unwrapped.load_ratio_range  # the agent's kwargs, else the registered default
         if lo != hi:
             return None
-        best = best_open_loop_throw(agent.env_id, lo, seeds=search_seeds, **kwargs, **search)
+        best = _searched_throw(table, agent.env_id, float(lo), [int(k) for k in search_seeds], kwargs, search)
         out = evaluate(env, OpenLoopThrowPolicy(best["speed"], best["release_step"]), episodes=episodes, seed=seed)
     finally:
         env.close()
@@ -90,6 +127,22 @@ def open_loop_metrics(agent, episodes, seed, search_seeds=range(5), **search):
         search_seeds=best["seeds"],
         search_mean_landing_distance=best["mean_landing_distance"],
     )
+    return out
+
+
+def per_load_metrics(agent, args, with_baselines=True):
+    """{"R": metrics} of ``agent`` and its baselines (the open-loop throw with ``--open-loop``) at
+    each fixed load ratio R of ``args.load_ratios``, on the episodes ``args.seed + k``."""
+    if not _has_load_ratio(agent):
+        raise SystemExit(f"--load-ratios: {agent.env_id} has no load_ratio_range (only the Catapult)")
+    out = {}
+    for r in args.load_ratios:
+        at_r = dataclasses.replace(agent, env_kwargs={**agent.env_kwargs, "load_ratio_range": [r, r]})
+        m = evaluate_agent(at_r, episodes=args.episodes, seed=args.seed, with_baselines=with_baselines)
+        m = {k: v for k, v in m.items() if k not in ("env_id", "algo", "seed", "env_kwargs")}
+        if args.open_loop and with_baselines:
+            m["baselines"]["open_loop"] = open_loop_metrics(at_r, args.episodes, args.seed, table=args.open_loop_table)
+        out[f"{r:g}"] = m
     return out
 
 
@@ -107,11 +160,13 @@ def main(argv=None) -> int:
     if override:
         metrics["env_kwargs_override"] = override
     if args.open_loop:
-        open_loop = open_loop_metrics(agent, args.episodes, args.seed)
-        if open_loop is None:
+        open_loop = open_loop_metrics(agent, args.episodes, args.seed, table=args.open_loop_table)
+        if open_loop is None and not args.load_ratios:
             print("--open-loop: only for the Catapult at one load ratio; skipped", file=sys.stderr)
-        else:
+        elif open_loop is not None:
             metrics.setdefault("baselines", {})["open_loop"] = open_loop
+    if args.load_ratios:
+        metrics["per_load"] = per_load_metrics(agent, args, with_baselines=not args.no_baselines)
     # The first few episodes alone, so that a test can re-run them quickly and compare
     # (tests/test_training_shipped.py).
     n_check = min(CHECK_EPISODES, args.episodes)

@@ -291,6 +291,11 @@ class SoftArmCatapultEnv(SoftArmEnv):
         return self._load_ratio
 
     @property
+    def load_ratio_range(self):
+        """(low, high) of the load ratio P/Pcr sampled at each reset."""
+        return self._load_ratio_range
+
+    @property
     def snap_angle(self):
         """alpha_s [rad] of the current episode (inf if P <= Pcr)."""
         return self._alpha_s
