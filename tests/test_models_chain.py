@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from softarm_env.elastica import clamp
+from softarm_env.elastica.massless import massless_rod_rotation
 from softarm_env.experiments import rotate_clamp, static_equilibrium
 from softarm_env.models import DEFAULT_ELEMENTS, ArmModel, ArmParams, build_spec
 from softarm_env.models.backends import v0_backend
@@ -150,11 +151,15 @@ def test_compass_stays_closed():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("load_ratio", [1.5, 3.0, 5.0])
-def test_dynamic_snap_at_the_experiment_clamp_speed_agrees_with_the_flex_rod(load_ratio):
+def test_dynamic_snap_at_the_experiment_clamp_speed_agrees_with_the_flex_rod_and_the_massless_model(load_ratio):
     """omega = 0.014 rad/s (thesis ch. 7), the preset's real strip: the chain and flex rods snap at
-    the same clamp angle (measured within 0.001 pi of each other), within 0.02 pi of alpha_s."""
+    the same clamp angle (measured within 0.001 pi of each other), within 0.02 pi of alpha_s; the
+    massless-rod model of thesis ch. 6.1 leaves the quasi-static branch at the same angle
+    (measured within 0.0006 pi), and at P/Pcr = 1.5, inside its range, it follows the whole snap
+    with a peak tip acceleration within 15 % of the chain's (measured 0.61 g against 0.57 g; the
+    flex rod's 0.40 g)."""
     a_s = clamp.snap_angle(load_ratio)
-    snaps = {}
+    snaps, peaks = {}, {}
     for backend in ("chain", None):
         run = rotate_clamp(
             load_ratio,
@@ -167,5 +172,14 @@ def test_dynamic_snap_at_the_experiment_clamp_speed_agrees_with_the_flex_rod(loa
         )
         assert run.snap_angle is not None
         snaps[backend] = run.snap_angle
+        peaks[backend] = run.tip_acceleration[run.snap_index :].max()
     assert abs(snaps["chain"] - a_s) < SNAP_TOL
     assert abs(snaps["chain"] - snaps[None]) < 0.005 * math.pi
+    p = ArmParams.from_load_ratio(load_ratio, preset="catapult_short")
+    t0 = math.sqrt(p.tip_mass * p.length**3 / p.bending_stiffness)  # T0 of eq. 6.4 [s]
+    massless = massless_rod_rotation(load_ratio, a_s - 0.01 * math.pi, a_s + 0.04 * math.pi, omega_t0=0.014 * t0)
+    onset = massless.alpha[np.flatnonzero(massless.tip_acceleration > 0.005)[0]]  # detect_snap's quiet level
+    assert abs(onset - snaps["chain"]) < 0.002 * math.pi
+    if load_ratio < 2.0:  # the model's range (thesis: zeta < 5)
+        assert massless.t_lost is None
+        assert massless.tip_acceleration.max() == pytest.approx(peaks["chain"], rel=0.15)
