@@ -11,10 +11,14 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
 * :class:`ElasticaReachPolicy` (SoftArmReach-v0): feed to the analytical length and turn to the
   analytical clamp angle that put the quasi-static tip on the target, then integrate the
   measured tip error into small corrections of both.
-* :func:`sleeve_equilibrium_angle` (SoftArmSleeve-v0 helper): the inverse of p_eq(alpha), the
-  sleeve inclination at which a load p is in quasi-static equilibrium (ch. 13). A feedback policy
-  built on it (alpha -> alpha_eq(p(l)) with length and rate feedback) held the rod in at most
-  1 of 8 episodes for every gain tried, so no scripted Sleeve baseline is shipped yet.
+* :func:`sleeve_equilibrium_angle` (SoftArmSleeve helper): the inverse of p_eq(alpha), the
+  sleeve inclination at which a load p is in quasi-static equilibrium (ch. 13). Tracking it
+  directly (alpha -> alpha_eq(p(l)) with length and rate feedback) held the rod in at most 1 of 8
+  episodes for every gain tried: turning the sleeve first bends the rod further (more
+  configurational force) before the lagging tip mass follows to the new equilibrium.
+* :class:`SleeveEquilibriumPolicy` (SoftArmSleeve-v0/-v1): predictive control on the massless-rod
+  dynamics of ch. 11-12 (the tip mass in the potential of the admissible shapes, plus the sliding
+  rod's inertia); its plans turn the sleeve and then settle it near alpha_eq(p(l)).
 * :func:`best_open_loop_throw` (SoftArmCatapult-v0): the best throw of the simplest open-loop
   policy, a constant clamp speed with the release commanded from a fixed step on, found by
   exhaustive search on the env itself: the reference a learned throw must beat to be more than a
@@ -38,9 +42,11 @@ __all__ = [
     "open_loop_throw",
     "best_open_loop_throw",
     "sleeve_equilibrium_angle",
+    "SleeveEquilibriumPolicy",
     "evaluate",
     "CATAPULT_SCRIPTED_SCORE",
     "REACH_SCRIPTED_SUCCESS",
+    "SLEEVE_SCRIPTED_SUCCESS",
 ]
 
 #: Documented score of ElasticaCatapultPolicy on SoftArmCatapult-v0 with default kwargs:
@@ -52,6 +58,11 @@ CATAPULT_SCRIPTED_SCORE = 3.0
 #: training/evaluate.py 100 % on workspace and 91 % on optimal-mode targets with the feed servo's
 #: armature, ``models.builder._servo_armature``: without it the chattering servo cost it 84 % and 76 %).
 REACH_SCRIPTED_SUCCESS = 0.875
+
+#: Documented score of SleeveEquilibriumPolicy on SoftArmSleeve-v1 (defaults): the share of held
+#: episodes over seeds 0..15 is at least this (a conservative bound: 11 of 16 were held; the
+#: failures are the heaviest loads, p > 2.6; see the class for the held-out seeds).
+SLEEVE_SCRIPTED_SUCCESS = 0.5
 
 
 class ElasticaCatapultPolicy:
@@ -331,3 +342,201 @@ def sleeve_equilibrium_angle(p):
     w = min(max(math.sqrt(max(p, 0.0)), 0.0), k_half)
     sn = float(special.ellipj(k_half - w, 0.5)[0])
     return 2.0 * math.asin(min(sn / math.sqrt(2.0), 1.0))
+
+
+def _family_grid(n=1501, phi_max=1.5):
+    """(h, table) of the massless rod's admissible family on a uniform grid of |phi| in [0, phi_max]:
+    table[j] = (w, G, L, dL/d|phi|) at |phi| = j h (see ``softarm_env.elastica.sleeve_family``)."""
+    from .elastica import sleeve_family
+
+    fam = sleeve_family.table()
+    phi = np.linspace(0.0, phi_max, n)
+    w, G, L = fam(phi)
+    dL = fam.length_slope(phi)
+    dL[0] = 0.0  # L is even in phi: its slope vanishes at the straight rod
+    return phi[1] - phi[0], np.stack([w, G, L, dL], axis=1)
+
+
+class SleeveEquilibriumPolicy:
+    r"""Hold the rod in the sliding sleeve by predictive control on the massless-rod dynamics.
+
+    **Model** (thesis ch. 11-12; dimensionless: lengths / l0, time / sqrt(l0/g), forces / m g, with
+    p = m g l0^2 / B the episode's release load). The tip mass sits at r from the sleeve exit, at
+    polar angle phi from the sleeve axis. A massless rod that satisfies the sleeve balance takes one
+    of a one-parameter family of shapes (``softarm_env.elastica.sleeve_family``): its energy is
+    W = w(|phi|) / (p rho) and its outer length l = rho L(|phi|), rho = |r|. The rod pushes the
+    mass outwards by w / (p rho^2) (the configurational force M0^2/(2B) seen at the tip) and back
+    towards the sleeve axis by G / (p rho^2), G = dw/dphi. The MuJoCo rod is not massless: the
+    whole rod (mass m_r, 2 l0 long) slides at dl/dt, and 33/140 of its outer part moves with the
+    tip, so the Lagrangian is
+
+        T = m_t |r'|^2 / 2 + m_r l'^2 / 2,   V = y + W(r, alpha),   m_t = 1 + (33/140) rho_l l0 / m,
+
+    with the tip damper c = 2 zeta sqrt(3 / (p l^3)) (eq. 12.3, zeta = 0.04) on the velocity
+    relative to the turning sleeve. Turning the sleeve by d alpha at a fixed tip changes phi by
+    d alpha at once: this is how the sleeve acts on the rod. The sleeve rate follows the command
+    with the motor's acceleration limit (``sleeve_acceleration``, measured on the envs' clamp
+    servo: 58 % of the top speed per 20 ms step).
+
+    **Plans.** Every control step the model is integrated from the observed state (tip position and
+    velocity, sleeve angle and rate) for ``horizon`` steps under each plan of the sleeve angle: turn
+    by d1 from the current angle alpha, hold it for n1 steps, then settle at alpha_eq(p(l)) + d2,
+    where alpha_eq(p(l)) (:func:`sleeve_equilibrium_angle`) is the angle at which the current load
+    p(l) = m g l^2 / B is the quasi-static equilibrium load p_eq (thesis ch. 13). Each plan is
+    tracked by a proportional servo (``servo_gain``, per unit time sqrt(l0/g)) within the motor
+    limits; the best plan of the previous step, shifted by one step, is a candidate too. A plan
+    costs 1000 for every predicted step lost to leaving the safe band (l / l0 in ``length_bounds``,
+    |phi| <= ``max_bend``: the bend at which the rod's support G peaks, 1.23 rad, well before the
+    fold of the family at 1.74 rad) plus the sum of (l / l0 - target_length_ratio)^2. The first
+    step of the cheapest plan is applied: a0 = clip(servo_gain (alpha_plan - alpha) /
+    max_sleeve_speed, -1, 1) (the speed in the same time unit).
+
+    Why a plan and not the quasi-static law: turning the sleeve towards vertical raises p_eq, but
+    its first effect is to bend the rod further and push it out, before the tip mass follows; the
+    plans see both effects. Released from straight, the plans turn the sleeve at full speed to bend
+    the rod under the falling mass (it is pulled in while straight), then settle near alpha_eq.
+
+    Measured on SoftArmSleeve-v1 (``evaluate``): held 11 of 16 episodes over seeds 0..15 (the
+    lost ones have p > 2.6) and 66 % over the evaluation seeds 1000000..1000099; on
+    SoftArmSleeve-v0 (flex rod) 56 % over the same seeds. ``__call__(obs) -> action``; stateful:
+    call ``reset()`` at each episode start (the load is read from the first observation).
+    """
+
+    def __init__(
+        self,
+        env,
+        horizon=50,
+        first_turns=(-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0),
+        turn_steps=(4, 10, 20),
+        settle_offsets=(-20.0, -10.0, 0.0, 10.0, 20.0),
+        servo_gain=10.0,
+        length_bounds=(0.35, 1.6),
+        max_bend=1.25,
+        angle_limits=(0.0, 1.7),
+        sleeve_acceleration=87.0,
+        damping_ratio=0.04,
+        substeps=2,
+    ):
+        u = env.unwrapped
+        self._sl = u._obs_slices
+        prm = u.arm.params
+        self._l0 = u.arm_length
+        self._tau = math.sqrt(self._l0 / prm.gravity)  # the time unit sqrt(l0/g) [s]
+        self._mass_per_p = prm.bending_stiffness / (prm.gravity * self._l0**2)  # tip mass m / p [kg]
+        self._rod_density = prm.density * prm.width * prm.thickness  # [kg/m]
+        self._rod_length = u.arm.layout["rod_length"]  # the whole rod slides [m]
+        self._target = float(u._target)
+        self._dt = u.dt / self._tau
+        self._speed = u._w_speed * self._tau  # top sleeve speed [rad per time unit]
+        self._accel = float(sleeve_acceleration) * self._tau**2
+        self.horizon = int(horizon)
+        self.substeps = int(substeps)
+        self.servo_gain = float(servo_gain)
+        self.length_bounds = tuple(float(v) for v in length_bounds)
+        self.max_bend = float(max_bend)
+        self.angle_limits = tuple(float(v) for v in angle_limits)
+        self.damping_ratio = float(damping_ratio)
+        # Plans as (offset, settle mask) over the horizon: the offset is added to the current angle
+        # before step n1 and to alpha_eq(p(l)) from it on.
+        offsets, settle = [], []
+        steps = np.arange(self.horizon)
+        for d1 in first_turns:
+            for n1 in turn_steps:
+                for d2 in settle_offsets:
+                    offsets.append(np.where(steps < n1, math.radians(d1), math.radians(d2)))
+                    settle.append(steps >= n1)
+        self._offsets = np.array(offsets).T
+        self._settle = np.array(settle).T
+        self._h, self._family = _family_grid()
+        self.reset()
+
+    def reset(self):
+        self._p = None
+        self._plan = None
+
+    def _start_episode(self, p):
+        self._p = p
+        m = p * self._mass_per_p
+        self._m_rod = self._rod_density * self._rod_length / m  # sliding rod / tip mass
+        self._m_tip = 1.0 + (33.0 / 140.0) * self._rod_density * self._l0 / m
+        self._damper = 2.0 * self.damping_ratio * math.sqrt(3.0 / p)
+
+    def _rod(self, x, y, alpha):
+        """Rod force on the tip (fx, fy), outer length l, phi, dl/dr (jx, jy) and dl/dalpha."""
+        rho = np.sqrt(x * x + y * y)
+        phi = alpha - np.arctan2(x, y)  # alpha and the tip's angle both run clockwise from up
+        side = np.where(phi < 0.0, -1.0, 1.0)
+        s = np.minimum(np.abs(phi) / self._h, len(self._family) - 1.001)
+        j = s.astype(np.intp)
+        f = s - j
+        t = self._family[j] * (1.0 - f)[:, None] + self._family[j + 1] * f[:, None]
+        w, G, L, dL = t[:, 0], t[:, 1], t[:, 2], t[:, 3]
+        ex, ey = x / rho, y / rho  # radial unit vector; (ey, -ex) points clockwise (+ phi is ccw)
+        k = 1.0 / (self._p * rho * rho)
+        fx = k * (w * ex + side * G * ey)
+        fy = k * (w * ey - side * G * ex)
+        jx = L * ex - side * dL * ey
+        jy = L * ey + side * dL * ex
+        return fx, fy, rho * L, phi, jx, jy, rho * side * dL
+
+    def _velocity(self, px, py, jx, jy, la, w):
+        # Solve (m_t I + m_r j j^T) v = P - m_r la w j (the momentum with dl/dt = j.v + la w).
+        qx = px - self._m_rod * la * w * jx
+        qy = py - self._m_rod * la * w * jy
+        k = self._m_rod * (jx * qx + jy * qy) / (self._m_tip + self._m_rod * (jx * jx + jy * jy))
+        return (qx - k * jx) / self._m_tip, (qy - k * jy) / self._m_tip
+
+    def predict(self, state, plans):
+        """Outer lengths l / l0 and tip angles phi [rad], each (horizon, n), of the model started at
+        ``state`` = (x, y, vx, vy, alpha, alpha') (dimensionless) under the sleeve-angle ``plans``
+        (horizon, n) [rad]."""
+        n = plans.shape[1]
+        x, y, vx, vy, a, w = (np.full(n, float(v)) for v in state)
+        fx, fy, ell, phi, jx, jy, la = self._rod(x, y, a)
+        ld = jx * vx + jy * vy + la * w
+        px = self._m_tip * vx + self._m_rod * ld * jx
+        py = self._m_tip * vy + self._m_rod * ld * jy
+        h = self._dt / self.substeps
+        dw = h * self._accel
+        lengths = np.empty(plans.shape)
+        bends = np.empty(plans.shape)
+        for k in range(plans.shape[0]):
+            for _ in range(self.substeps):
+                cmd = np.clip(self.servo_gain * (plans[k] - a), -self._speed, self._speed)
+                w = w + np.clip(cmd - w, -dw, dw)
+                a = a + h * w
+                vx, vy = self._velocity(px, py, jx, jy, la, w)
+                ld = jx * vx + jy * vy + la * w
+                x = x + h * vx
+                y = y + h * vy
+                jx0, jy0 = jx, jy
+                fx, fy, ell, phi, jx, jy, la = self._rod(x, y, a)
+                c = self._damper / np.maximum(ell, 0.05) ** 1.5
+                # Lagrange: dP/dt = F + m_r l' d(dl/dr)/dt (the sliding rod's share of dT/dr).
+                px = px + h * (fx - c * (vx - w * y)) + self._m_rod * ld * (jx - jx0)
+                py = py + h * (fy - 1.0 - c * (vy + w * x)) + self._m_rod * ld * (jy - jy0)
+            lengths[k] = ell
+            bends[k] = phi
+        return lengths, bends
+
+    def __call__(self, obs):
+        sl = self._sl
+        if self._p is None:
+            self._start_episode(float(obs[sl["release_load"]][0]))
+        x, y = (float(v) for v in obs[sl["tip_position"]])
+        vx, vy = (float(v) for v in obs[sl["tip_velocity"]])
+        alpha = float(obs[sl["sleeve_angle"]][2]) * math.pi
+        rate = float(obs[sl["sleeve_velocity"]][0]) * self._speed
+        settle_at = sleeve_equilibrium_angle(float(obs[sl["load"]][0]))
+        plans = np.clip(np.where(self._settle, settle_at, alpha) + self._offsets, *self.angle_limits)
+        if self._plan is not None:
+            plans = np.concatenate([plans, np.append(self._plan[1:], self._plan[-1])[:, None]], axis=1)
+        lengths, bends = self.predict((x, y, vx, vy, alpha, rate), plans)
+        lo, hi = self.length_bounds
+        out = (lengths < lo) | (lengths > hi) | (np.abs(bends) > self.max_bend)
+        kept = np.where(out.any(axis=0), out.argmax(axis=0), self.horizon)  # steps before the first exit
+        cost = 1000.0 * (self.horizon - kept) + ((lengths - self._target) ** 2).sum(axis=0)
+        best = int(np.argmin(cost))
+        self._plan = plans[:, best].copy()
+        a0 = self.servo_gain * (self._plan[0] - alpha) / self._speed
+        return np.array([min(max(a0, -1.0), 1.0)], dtype=np.float32)
