@@ -275,3 +275,34 @@ def test_evaluate_per_load_with_a_reused_open_loop_table(tmp_path, monkeypatch):
     agent, ol = first["per_load"]["5"]["mean_landing_distance"], heavy["baselines"]["open_loop"]["mean_landing_distance"]
     assert m["per_load.5.fraction_of_open_loop"] == pytest.approx(agent / ol)
     assert "per_load.2.mean_landing_distance" in m and "per_load.2.fraction_of_elastica_scripted" in m
+
+
+def test_per_load_table_shows_every_load_with_the_iqm_and_the_baselines(tmp_path):
+    import json
+
+    from training.results_table import per_load_table
+
+    folder = tmp_path / "SoftArmCatapult-v1"
+    folder.mkdir()
+    block = {
+        "mean_landing_distance": 5.0,
+        "baselines": {
+            "elastica_scripted": {"mean_landing_distance": 4.0},
+            "open_loop": {"mean_landing_distance": 5.5},
+            "rigid_arm": {"mean_landing_distance": 1.26},
+        },
+    }
+    ev = {
+        "per_load": {"1.5": block, "8": {**block, "mean_landing_distance": 6.0}},
+        "seeds": [{}, {}, {}],
+        "aggregate": {
+            "per_load.1.5.mean_landing_distance": {"iqm": 4.9, "ci95": [4.5, 5.1]},
+            "per_load.1.5.fraction_of_open_loop": {"iqm": 0.9, "ci95": [0.8, 0.95]},
+        },
+    }
+    (folder / "eval.json").write_text(json.dumps(ev))
+    lines = per_load_table(models=tmp_path).splitlines()
+    assert "3 seeds" in lines[0] and len(lines) == 4
+    assert lines[2] == "| 1.5 | 5.00 | 4.90 [4.50, 5.10] | 4.00 | 5.50 | 0.90 [0.80, 0.95] | 1.26 |"
+    assert lines[3].startswith("| 8 | 6.00 | - | 4.00 | 5.50 | - |")
+    assert per_load_table("SoftArmCatapult-v1", models=tmp_path / "none") == ""

@@ -28,10 +28,16 @@ COLUMNS = {
         ("mean_final_error", "final abs(l/l0 - 1)", "{:.3f}"),
     ],
 }
+COLUMNS["SoftArmReach-v1"] = COLUMNS["SoftArmReach-v0"]
+COLUMNS["SoftArmCatapult-v1"] = COLUMNS["SoftArmCatapult-v0"]
+COLUMNS["SoftArmSleeve-v1"] = COLUMNS["SoftArmSleeve-v0"]
 TARGETS = {
     "SoftArmReach-v0": "success >= 90 %; optimal mode: l within 5 % of l*",
     "SoftArmCatapult-v0": ">= elastica_scripted and > rigid_arm",
     "SoftArmSleeve-v0": "hold >= 90 %",
+    "SoftArmReach-v1": "success >= 95 %; optimal mode: l within 5 % of l* in >= 95 %",
+    "SoftArmCatapult-v1": "at every load: > elastica_scripted and >= 97 % of open_loop",
+    "SoftArmSleeve-v1": "hold >= 95 %",
 }
 
 
@@ -76,8 +82,44 @@ def table(models=MODELS) -> str:
     return "\n".join(lines)
 
 
+def per_load_table(env_id="SoftArmCatapult-v1", models=MODELS) -> str:
+    """Markdown table of an eval.json's ``per_load`` block: at each load ratio the shipped agent,
+    its IQM [95 % CI] across seeds, each baseline, and the agent's fraction of the open-loop throw."""
+    path = Path(models) / env_id / "eval.json"
+    if not path.is_file():
+        return ""
+    ev = json.loads(path.read_text())
+    agg, n = ev.get("aggregate", {}), len(ev.get("seeds", []))
+
+    def across(key):
+        a = agg.get(key)
+        return f"{a['iqm']:.2f} [{a['ci95'][0]:.2f}, {a['ci95'][1]:.2f}]" if a else "-"
+
+    lines = [
+        f"| P/Pcr | agent (shipped) | agent IQM [95 % CI], {n} seeds | elastica_scripted | open_loop "
+        "| agent / open_loop, IQM [CI] | rigid_arm |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def dist(block, name):
+        v = block.get("baselines", {}).get(name, {}).get("mean_landing_distance")
+        return "-" if v is None else f"{v:.2f}"
+
+    for r, m in (ev.get("per_load") or {}).items():
+        lines.append(
+            f"| {r} | {m['mean_landing_distance']:.2f} | {across(f'per_load.{r}.mean_landing_distance')} "
+            f"| {dist(m, 'elastica_scripted')} | {dist(m, 'open_loop')} "
+            f"| {across(f'per_load.{r}.fraction_of_open_loop')} | {dist(m, 'rigid_arm')} |"
+        )
+    return "\n".join(lines)
+
+
 def main() -> int:
     print(table())
+    per_load = per_load_table()
+    if per_load:
+        print("\nSoftArmCatapult-v1 at fixed loads (landing distance / l, 100 episodes each):\n")
+        print(per_load)
     return 0
 
 
