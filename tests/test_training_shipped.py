@@ -22,6 +22,7 @@ BINDING = {
     "SoftArmCatapult-v0": ("mean_landing_distance",),
     "SoftArmSleeve-v0": ("success_rate", "mean_final_error"),
 }
+BINDING.update({e.replace("-v0", "-v1"): keys for e, keys in list(BINDING.items())})
 SHIPPED = [e for e in ENV_IDS if (MODELS_DIR / e / "eval.json").is_file()]
 
 
@@ -50,3 +51,21 @@ def test_shipped_agent_reproduces_its_eval_json(env_id):
         for key in ("mean_return", "mean_final_error", "mean_landing_distance", "mean_length_error_vs_optimal"):
             if key in want:
                 assert have[key] == pytest.approx(want[key], rel=1e-4, abs=1e-9), key
+
+
+@pytest.mark.parametrize("env_id", [e for e in SHIPPED if e.endswith("-v1")])
+def test_v1_eval_json_holds_every_seed_and_their_aggregate(env_id):
+    """At least 3 training seeds, each evaluated on the held-out episodes; the aggregate is the
+    IQM with its 95 % CI over them; the shipped agent is one of the seeds (the median)."""
+    stored = json.loads((MODELS_DIR / env_id / "eval.json").read_text())
+    seeds, aggregate = stored["seeds"], stored["aggregate"]
+    assert len(seeds) >= 3
+    for key in BINDING[env_id]:
+        values = [s[key] for s in seeds]
+        agg = aggregate[key]
+        assert agg["ci95"][0] <= agg["iqm"] <= agg["ci95"][1]
+        assert min(values) <= agg["iqm"] <= max(values)
+        assert stored[key] in values  # the shipped agent's own evaluation is one seed's
+    selection = stored["selection"]
+    ranked = sorted(selection["validation_scores"], key=selection["validation_scores"].get)
+    assert selection["shipped"] == ranked[(len(ranked) - 1) // 2]
