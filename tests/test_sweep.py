@@ -126,6 +126,13 @@ def test_search_space_and_trial_command_line():
 
     assert parse_key_values(args.env_kwargs, "e") == {"target_mode": "optimal"}
     assert parse_key_values(args.hyperparams, "h") == {"learning_rate": 3e-4, "policy_kwargs": {"net_arch": [16]}}
+    from training.evaluate import build_parser as evaluate_parser
+    from training.sweep import evaluate_argv
+
+    evaluation = {"episodes": 7, "load_ratios": [1.5, 8], "open_loop": True, "open_loop_table": "/tmp/t.json"}
+    ev = evaluate_parser().parse_args(evaluate_argv({"evaluation": evaluation}, "/tmp/run"))
+    assert (ev.episodes, ev.load_ratios, ev.open_loop, ev.open_loop_table) == (7, [1.5, 8.0], True, "/tmp/t.json")
+    assert ev.json == "/tmp/run/eval.json" and ev.no_video
 
 
 TINY_SWEEP = {

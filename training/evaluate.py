@@ -29,6 +29,7 @@ import dataclasses
 import importlib
 import inspect
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -95,9 +96,11 @@ def _searched_throw(table, env_id, load_ratio, search_seeds, env_kwargs, search)
     if key not in stored:
         best = best_open_loop_throw(env_id, load_ratio, seeds=search_seeds, **env_kwargs, **search)
         stored[key] = {k: v for k, v in best.items() if k != "grid"}
-        if path:
+        if path:  # written whole and renamed: concurrent evaluations never read half a file
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(stored, indent=1))
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps(stored, indent=1))
+            os.replace(tmp, path)
     return stored[key]
 
 

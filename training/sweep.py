@@ -5,9 +5,10 @@
 
 A sweep YAML (``training/sweeps/*.yml``) names the task (``env``, ``algo``, optional
 ``timesteps``), the ``train`` options of ``training/train.py`` (``eval_freq``, ``eval_episodes``,
-``n_envs``), the final ``evaluation`` of each trial (``episodes``, ``seed``, ``baselines``: as
-``training/evaluate.py``), the ``search`` (``grid``, or ``optuna``: ``ray.tune.search.optuna.
-OptunaSearch`` with ``num_samples`` trials, optimising ``metric`` in ``mode``) and the ``space``:
+``n_envs``), the final ``evaluation`` of each trial (``episodes``, ``seed``, ``baselines``,
+``load_ratios``, ``open_loop``, ``open_loop_table``: as ``training/evaluate.py``), the
+``search`` (``grid``, or ``optuna``: ``ray.tune.search.optuna.OptunaSearch`` with
+``num_samples`` trials, optimising ``metric`` in ``mode``) and the ``space``:
 ``seed``, ``env_kwargs`` and ``hyperparams``, whose values are constants or one-key maps
 ``{grid: [...]}``, ``{choice: [...]}``, ``{uniform: [lo, hi]}``, ``{loguniform: [lo, hi]}``,
 ``{randint: [lo, hi]}`` (Ray Tune's search spaces; Optuna takes every kind but ``grid``);
@@ -147,6 +148,12 @@ def evaluate_argv(config, run) -> list:
         argv += ["--seed", str(int(ev["seed"]))]
     if not ev.get("baselines", True):
         argv.append("--no-baselines")
+    if ev.get("load_ratios"):
+        argv += ["--load-ratios", *(str(float(r)) for r in ev["load_ratios"])]
+    if ev.get("open_loop"):
+        argv.append("--open-loop")
+        if ev.get("open_loop_table"):
+            argv += ["--open-loop-table", str(ev["open_loop_table"])]
     return argv
 
 
