@@ -152,8 +152,9 @@ def evaluate_argv(config, run) -> list:
         argv += ["--load-ratios", *(str(float(r)) for r in ev["load_ratios"])]
     if ev.get("open_loop"):
         argv.append("--open-loop")
-        if ev.get("open_loop_table"):
-            argv += ["--open-loop-table", str(ev["open_loop_table"])]
+        if ev.get("open_loop_table"):  # a relative path is the repository's (trials run elsewhere)
+            table = Path(ev["open_loop_table"])
+            argv += ["--open-loop-table", str(table if table.is_absolute() else ROOT / table)]
     return argv
 
 

@@ -1,8 +1,8 @@
-# An Optuna search (Ray Tune's OptunaSearch) on SoftArmCatapult-v0: SAC's learning rate, entropy
+# An Optuna search (Ray Tune's OptunaSearch) on SoftArmCatapult-v1: SAC's learning rate, entropy
 # coefficient and discount, 20 trials of one seed each; rerun the best with catapult.yml's seeds.
 #   python training/sweep.py training/sweeps/catapult_optuna.yml
 name: catapult_sac_optuna
-env: SoftArmCatapult-v0
+env: SoftArmCatapult-v1
 algo: sac
 timesteps: 100000
 search: optuna

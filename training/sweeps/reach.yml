@@ -1,8 +1,8 @@
-# SoftArmReach-v0, the registered task with the env kwargs of hyperparams/sac.yml (mixed targets,
+# SoftArmReach-v1, the registered task with the env kwargs of hyperparams/sac.yml (mixed targets,
 # scored on workspace and on optimal-mode targets): SAC over 5 training seeds; one command:
 #   python training/sweep.py training/sweeps/reach.yml
 name: reach_sac_5_seeds
-env: SoftArmReach-v0
+env: SoftArmReach-v1
 algo: sac
 # A fixed step budget, not a wall-clock one, so that seeds and machines compare: about the steps
 # of the shipped agent, whose 55 min run stopped there.

@@ -1,7 +1,7 @@
-# SoftArmSleeve-v0, the registered task: SAC of hyperparams/sac.yml over 5 training seeds; one command:
+# SoftArmSleeve-v1, the registered task: SAC of hyperparams/sac.yml over 5 training seeds; one command:
 #   python training/sweep.py training/sweeps/sleeve.yml
 name: sleeve_sac_5_seeds
-env: SoftArmSleeve-v0
+env: SoftArmSleeve-v1
 algo: sac
 # n_timesteps of hyperparams/sac.yml, the steps of the shipped agent.
 timesteps: 100000
