@@ -18,7 +18,8 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
   configurational force) before the lagging tip mass follows to the new equilibrium.
 * :class:`SleeveEquilibriumPolicy` (SoftArmSleeve-v0/-v1): predictive control on the massless-rod
   dynamics of ch. 11-12 (the tip mass in the potential of the admissible shapes, plus the sliding
-  rod's inertia); its plans turn the sleeve and then settle it near alpha_eq(p(l)).
+  rod's inertia); its plans turn the sleeve and then settle it near alpha_eq(p(l)). It holds 70 %
+  of the held-out SoftArmSleeve-v1 episodes (the fixed sleeve none of seeds 0..3).
 * :func:`best_open_loop_throw` (SoftArmCatapult-v0): the best throw of the simplest open-loop
   policy, a constant clamp speed with the release commanded from a fixed step on, found by
   exhaustive search on the env itself: the reference a learned throw must beat to be more than a
@@ -60,9 +61,10 @@ CATAPULT_SCRIPTED_SCORE = 3.0
 REACH_SCRIPTED_SUCCESS = 0.875
 
 #: Documented score of SleeveEquilibriumPolicy on SoftArmSleeve-v1 (defaults): the share of held
-#: episodes over seeds 0..15 is at least this (a conservative bound: 11 of 16 were held; the
-#: failures are the heaviest loads, p > 2.6; see the class for the held-out seeds).
-SLEEVE_SCRIPTED_SUCCESS = 0.5
+#: episodes over seeds 0..3 is at least this (checked in tests/test_envs_baselines.py; measured 4 of
+#: 4, where the fixed sleeve holds none; 11 of 16 over seeds 0..15, the lost ones with p > 2.6;
+#: 70 % over the 100 held-out seeds of training/evaluate.py).
+SLEEVE_SCRIPTED_SUCCESS = 0.75
 
 
 class ElasticaCatapultPolicy:
@@ -379,27 +381,32 @@ class SleeveEquilibriumPolicy:
     servo: 58 % of the top speed per 20 ms step).
 
     **Plans.** Every control step the model is integrated from the observed state (tip position and
-    velocity, sleeve angle and rate) for ``horizon`` steps under each plan of the sleeve angle: turn
-    by d1 from the current angle alpha, hold it for n1 steps, then settle at alpha_eq(p(l)) + d2,
+    velocity, sleeve angle and rate) for ``horizon`` control steps under each plan of the sleeve
+    angle: turn by d1 (``first_turns``, deg) from the current angle alpha, hold that for n1
+    (``turn_steps``) control steps, then settle at alpha_eq(p(l)) + d2 (``settle_offsets``, deg),
     where alpha_eq(p(l)) (:func:`sleeve_equilibrium_angle`) is the angle at which the current load
-    p(l) = m g l^2 / B is the quasi-static equilibrium load p_eq (thesis ch. 13). Each plan is
-    tracked by a proportional servo (``servo_gain``, per unit time sqrt(l0/g)) within the motor
-    limits; the best plan of the previous step, shifted by one step, is a candidate too. A plan
-    costs 1000 for every predicted step lost to leaving the safe band (l / l0 in ``length_bounds``,
-    |phi| <= ``max_bend``: the bend at which the rod's support G peaks, 1.23 rad, well before the
-    fold of the family at 1.74 rad) plus the sum of (l / l0 - target_length_ratio)^2. The first
-    step of the cheapest plan is applied: a0 = clip(servo_gain (alpha_plan - alpha) /
-    max_sleeve_speed, -1, 1) (the speed in the same time unit).
+    p(l) = m g l^2 / B is the quasi-static equilibrium load p_eq (thesis ch. 13); the plans stay
+    within ``angle_limits`` (rad). Each plan is tracked by a proportional servo (``servo_gain``, per
+    unit time sqrt(l0/g)) within the motor limits; the best plan of the previous step, shifted by
+    one step, is a candidate too. A plan costs 1000 for every predicted step lost to leaving the
+    safe band (l / l0 in ``length_bounds``, |phi| <= ``max_bend`` rad: about the bend at which the
+    rod's support G peaks, 1.23 rad, well before the fold of the family at 1.74 rad) plus the sum
+    of (l / l0 - target_length_ratio)^2. The first
+    step of the cheapest plan is applied: a0 = clip(servo_gain (alpha_plan - alpha) / w_max, -1, 1),
+    w_max = ``max_sleeve_speed`` sqrt(l0/g) (both rates per unit time sqrt(l0/g), angles in rad).
 
     Why a plan and not the quasi-static law: turning the sleeve towards vertical raises p_eq, but
     its first effect is to bend the rod further and push it out, before the tip mass follows; the
     plans see both effects. Released from straight, the plans turn the sleeve at full speed to bend
     the rod under the falling mass (it is pulled in while straight), then settle near alpha_eq.
 
-    Measured on SoftArmSleeve-v1 (``evaluate``): held 11 of 16 episodes over seeds 0..15 (the
-    lost ones have p > 2.6) and 66 % over the evaluation seeds 1000000..1000099; on
-    SoftArmSleeve-v0 (flex rod) 56 % over the same seeds. ``__call__(obs) -> action``; stateful:
-    call ``reset()`` at each episode start (the load is read from the first observation).
+    Measured with :func:`evaluate` (defaults): on SoftArmSleeve-v1 held 11 of 16 episodes over
+    seeds 0..15 (the lost ones have p > 2.6, where even at l = l0 the equilibrium sleeve is within
+    20 deg of vertical) and 70 of 100 over the evaluation seeds 1000000..1000099; on
+    SoftArmSleeve-v0 (the flex rod in its spring channel) 19 of 100 over the same seeds, most of
+    the lost ones by injection (7 of the first 12 episodes), which this model does not foresee.
+    ``__call__(obs) -> action``; stateful: call ``reset()`` at each episode start (the load is read
+    from the first observation after it).
     """
 
     def __init__(

@@ -153,9 +153,11 @@ def load_agent(model_dir, best=False) -> Agent:
 def baseline_policies(env):
     """{name: policy} of the scripted baselines of ``env``'s task (``softarm_env.baselines``).
 
-    Catapult: the elastica throw; Reach: the elastica servo; Sleeve: the sleeve held still at its
-    release inclination (no scripted elastica hold exists: see ``softarm_env.baselines``). The
-    rigid-arm throw is an analytical number, see :func:`rigid_arm_metrics`.
+    Catapult: the elastica throw; Reach: the elastica servo (both ``"elastica_scripted"``);
+    Sleeve: ``"equilibrium_scripted"``, the predictive hold on the massless-rod model
+    (:class:`~softarm_env.baselines.SleeveEquilibriumPolicy`; it integrates that model for about a
+    hundred plans at every step), and ``"fixed_sleeve"``, the sleeve held still at its release
+    inclination. The rigid-arm throw is an analytical number, see :func:`rigid_arm_metrics`.
     """
     from . import baselines
 
@@ -167,7 +169,8 @@ def baseline_policies(env):
     }
     out = {"elastica_scripted": scripted[name](env)} if name in scripted else {}
     if name == "SoftArmSleeveEnv":
-        # The reference is the uncontrolled sleeve, held at its release inclination.
+        out["equilibrium_scripted"] = baselines.SleeveEquilibriumPolicy(env)
+        # The uncontrolled reference: the sleeve held at its release inclination.
         n = env.action_space.shape[0]
         out["fixed_sleeve"] = lambda obs: np.zeros(n, dtype=np.float32)
     return out

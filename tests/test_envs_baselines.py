@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+from scipy import optimize
 
 import softarm_env  # noqa: F401
 from softarm_env.baselines import (
     CATAPULT_SCRIPTED_SCORE,
     REACH_SCRIPTED_SUCCESS,
+    SLEEVE_SCRIPTED_SUCCESS,
     ElasticaCatapultPolicy,
     ElasticaReachPolicy,
+    SleeveEquilibriumPolicy,
     evaluate,
     rigid_arm_throw,
     sleeve_equilibrium_angle,
@@ -53,3 +57,39 @@ def test_reach_scripted_policy_success_rate():
 @pytest.mark.parametrize("alpha", [0.05, 0.3, 0.7854, 1.2, 1.5])
 def test_sleeve_equilibrium_angle_inverts_p_eq(alpha):
     assert sleeve_equilibrium_angle(sleeve_equilibrium_load(alpha)) == pytest.approx(alpha, abs=1e-9)
+
+
+def test_sleeve_scripted_policy_holds_the_rod():
+    env = gym.make("SoftArmSleeve-v1")
+    held = evaluate(env, SleeveEquilibriumPolicy(env), episodes=4, seed=0)
+    # The same episodes with the sleeve left at its release inclination: all are lost, so the
+    # documented share is more than the releases give by themselves.
+    fixed = evaluate(env, lambda obs: np.zeros(1, dtype=np.float32), episodes=4, seed=0)
+    env.close()
+    assert held["success_rate"] >= SLEEVE_SCRIPTED_SUCCESS
+    assert fixed["success_rate"] < SLEEVE_SCRIPTED_SUCCESS
+
+
+@pytest.mark.parametrize("p, alpha", [(2.0, 0.6), (1.2, 1.0)])
+def test_sleeve_policy_model_rests_at_p_eq_and_is_unstable(p, alpha):
+    """The policy's massless-rod model balances the weight exactly at the thesis' p_eq(alpha), and
+    a fixed sleeve ejects a tip put slightly further out and injects one put slightly further in."""
+    env = gym.make("SoftArmSleeve-v1")
+    policy = SleeveEquilibriumPolicy(env)
+    env.close()
+    policy._start_episode(p)
+
+    def net_force(r):
+        fx, fy, *_ = policy._rod(np.array([r[0]]), np.array([r[1]]), alpha)
+        return [fx[0], fy[0] - 1.0]
+
+    guess = alpha + 0.5  # the tip hangs clockwise of the sleeve axis
+    x, y = optimize.fsolve(net_force, [math.sin(guess), math.cos(guess)], xtol=1e-12)
+    _, _, ell, *_ = policy._rod(np.array([x]), np.array([y]), alpha)
+    assert p * ell[0] ** 2 == pytest.approx(sleeve_equilibrium_load(alpha), rel=1e-5)
+    fixed = np.full((50, 1), alpha)
+    rest, _ = policy.predict((x, y, 0.0, 0.0, alpha, 0.0), fixed)
+    assert np.abs(rest - ell[0]).max() < 1e-9
+    out, _ = policy.predict((1.01 * x, 1.01 * y, 0.0, 0.0, alpha, 0.0), fixed)
+    inside, _ = policy.predict((0.99 * x, 0.99 * y, 0.0, 0.0, alpha, 0.0), fixed)
+    assert out[-1, 0] > out[0, 0] > ell[0] > inside[0, 0] > inside[-1, 0]
