@@ -19,7 +19,7 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
 * :class:`SleeveEquilibriumPolicy` (SoftArmSleeve-v0/-v1): predictive control on the massless-rod
   dynamics of ch. 11-12 (the tip mass in the potential of the admissible shapes, plus the sliding
   rod's inertia); its plans turn the sleeve and then settle it near alpha_eq(p(l)). It holds 70 %
-  of the held-out SoftArmSleeve-v1 episodes (the fixed sleeve none of seeds 0..3).
+  of the held-out SoftArmSleeve-v1 episodes (the fixed sleeve holds none of seeds 0..3).
 * :func:`best_open_loop_throw` (SoftArmCatapult-v0): the best throw of the simplest open-loop
   policy, a constant clamp speed with the release commanded from a fixed step on, found by
   exhaustive search on the env itself: the reference a learned throw must beat to be more than a
