@@ -272,8 +272,8 @@ def test_evaluate_per_load_with_a_reused_open_loop_table(tmp_path, monkeypatch):
     heavy, light = first["per_load"]["5"], first["per_load"]["2"]
     assert heavy["baselines"]["elastica_scripted"] != light["baselines"]["elastica_scripted"]  # the load changed
     m = seed_metrics(first)
-    agent, ol = first["per_load"]["5"]["mean_landing_distance"], heavy["baselines"]["open_loop"]["mean_landing_distance"]
-    assert m["per_load.5.fraction_of_open_loop"] == pytest.approx(agent / ol)
+    ol = heavy["baselines"]["open_loop"]["mean_landing_distance"]
+    assert m["per_load.5.fraction_of_open_loop"] == pytest.approx(heavy["mean_landing_distance"] / ol)
     assert "per_load.2.mean_landing_distance" in m and "per_load.2.fraction_of_elastica_scripted" in m
 
 

@@ -7,9 +7,11 @@ Each RUN is a shipped folder of one training seed (``train.py --ship DIR --ship-
 shipped agent is the median seed by its validation score, the best EvalCallback return on the
 evaluation env's own seeds (10000..), never on the held-out evaluation seeds. Every seed is then
 evaluated with ``training/evaluate.py`` on the same held-out episodes (``OUT/seeds/seed<N>.json``;
-an existing one is reused), the median's model, statistics and config are copied into OUT with
-its video, and OUT/eval.json holds the median's own evaluation plus ``seeds`` and ``aggregate``
-(``training/aggregate.py``).
+an existing one is reused): the median with the baselines, the others without, and the median's
+baseline metrics are copied into theirs (the baselines do not depend on the agent, and the
+episodes are the same, so they would be computed again bit for bit). The median's model,
+statistics and config are copied into OUT with its video, and OUT/eval.json holds the median's
+own evaluation plus ``seeds`` and ``aggregate`` (``training/aggregate.py``).
 """
 
 from __future__ import annotations
@@ -44,6 +46,16 @@ def median_run(runs):
     return ranked[(len(ranked) - 1) // 2]
 
 
+def _copy_baselines(reference, ev, source):
+    """Give ``ev`` the baseline blocks of ``reference`` (an evaluation on the same episodes)."""
+    if reference.get("seed") != ev.get("seed") or reference.get("episodes") != ev.get("episodes"):
+        raise ValueError("the baselines can only be shared between evaluations of the same episodes")
+    ev["baselines"] = reference["baselines"]
+    for r, block in (ev.get("per_load") or {}).items():
+        block["baselines"] = reference["per_load"][r]["baselines"]
+    ev["baselines_from"] = f"{source} (the same episodes)"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs", nargs="+", type=Path, help="shipped folders of the training seeds")
@@ -57,17 +69,25 @@ def main(argv=None) -> int:
         raise SystemExit(f"the runs are of different envs: {sorted(env_ids)}")
     seeds_dir = args.out / "seeds"
     seeds_dir.mkdir(parents=True, exist_ok=True)
+    chosen = median_run(runs)
     evals = {}
-    for run in runs:
+    for run in sorted(runs, key=lambda r: r != chosen):  # the median first: its baselines serve all
         seed = yaml.safe_load((run / "config.yml").read_text())["seed"]
         path = seeds_dir / f"seed{seed}.json"
         if not path.is_file():
+            extra = [] if run == chosen else ["--no-baselines"]
             evaluate_main(
                 ["--model", str(run), "--episodes", str(args.episodes), "--json", str(path), "--no-video"]
                 + shlex.split(args.eval_args)
+                + extra
             )
         evals[run] = path
-    chosen = median_run(runs)
+    reference = json.loads(evals[chosen].read_text())
+    for run in runs:
+        ev = json.loads(evals[run].read_text())
+        if run != chosen and "baselines" not in ev:
+            _copy_baselines(reference, ev, evals[chosen].name)
+            evals[run].write_text(json.dumps(ev, indent=2, default=float))
     for name in SHIPPED_FILES:
         if (chosen / name).is_file():
             shutil.copy2(chosen / name, args.out / name)
