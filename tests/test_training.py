@@ -306,3 +306,38 @@ def test_per_load_table_shows_every_load_with_the_iqm_and_the_baselines(tmp_path
     assert lines[2] == "| 1.5 | 5.00 | 4.90 [4.50, 5.10] | 4.00 | 5.50 | 0.90 [0.80, 0.95] | 1.26 |"
     assert lines[3].startswith("| 8 | 6.00 | - | 4.00 | 5.50 | - |")
     assert per_load_table("SoftArmCatapult-v1", models=tmp_path / "none") == ""
+
+
+def test_ship_seeds_ships_the_median_with_every_seed_and_the_aggregate(tmp_path):
+    """Three 'seeds' (copies of the shipped Catapult agent with different validation logs): the
+    median by validation score is shipped, every seed is evaluated on the same episodes, and the
+    baselines, computed once, are shared."""
+    import json
+    import shutil
+
+    import yaml
+
+    from softarm_env.demo import MODELS_DIR
+    from training.ship_seeds import main as ship_main
+
+    model = MODELS_DIR / "SoftArmCatapult-v0"
+    if not (model / "model.zip").is_file():
+        pytest.skip("no shipped Catapult agent")
+    runs = []
+    for seed, score in ((0, 3.0), (1, 5.0), (2, 4.0)):  # seed 2 is the median
+        run = tmp_path / f"run{seed}"
+        shutil.copytree(model, run, ignore=shutil.ignore_patterns("eval*"))
+        cfg = yaml.safe_load((run / "config.yml").read_text())
+        (run / "config.yml").write_text(yaml.safe_dump({**cfg, "seed": seed}))
+        np.savez(run / "evaluations.npz", timesteps=[1, 2], results=[[score - 1.0], [score]], ep_lengths=[[1], [1]])
+        runs.append(str(run))
+    out = tmp_path / "shipped"
+    assert ship_main([*runs, "--out", str(out), "--episodes", "1"]) == 0
+    ev = json.loads((out / "eval.json").read_text())
+    assert ev["selection"]["shipped"] == "seed2" and (out / "eval.mp4").is_file()
+    assert [s["source"].rsplit("/", 1)[-1] for s in ev["seeds"]] == ["seed0.json", "seed1.json", "seed2.json"]
+    assert ev["aggregate"]["mean_landing_distance"]["ci95"][0] <= ev["aggregate"]["mean_landing_distance"]["iqm"]
+    others = [json.loads((out / "seeds" / f"seed{k}.json").read_text()) for k in (0, 1)]
+    for other in others:
+        assert other["baselines"] == ev["baselines"] and other["baselines_from"].startswith("seed2.json")
+        assert other["mean_landing_distance"] == ev["mean_landing_distance"]  # the same agent here
