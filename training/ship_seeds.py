@@ -7,9 +7,9 @@ Each RUN is a shipped folder of one training seed (``train.py --ship DIR --ship-
 shipped agent is the median seed by its validation score, the best EvalCallback return on the
 evaluation env's own seeds (10000..), never on the held-out evaluation seeds. Every seed is then
 evaluated with ``training/evaluate.py`` on the same held-out episodes (``OUT/seeds/seed<N>.json``;
-an existing one is reused): the median with the baselines, the others without, and the median's
-baseline metrics are copied into theirs (the baselines do not depend on the agent, and the
-episodes are the same, so they would be computed again bit for bit). The median's model,
+an existing one is reused): the first one (the median, unless one exists) with the baselines,
+the others without, and its baseline metrics are copied into theirs (the baselines do not depend
+on the agent, and the episodes are the same, so they would be computed again bit for bit). The median's model,
 statistics and config are copied into OUT with its video, and OUT/eval.json holds the median's
 own evaluation plus ``seeds`` and ``aggregate`` (``training/aggregate.py``).
 """
@@ -71,23 +71,23 @@ def main(argv=None) -> int:
     seeds_dir.mkdir(parents=True, exist_ok=True)
     chosen = median_run(runs)
     evals = {}
-    for run in sorted(runs, key=lambda r: r != chosen):  # the median first: its baselines serve all
+    reference = None  # the first evaluation with the baselines: they serve every seed
+    for run in sorted(runs, key=lambda r: r != chosen):
         seed = yaml.safe_load((run / "config.yml").read_text())["seed"]
-        path = seeds_dir / f"seed{seed}.json"
+        evals[run] = path = seeds_dir / f"seed{seed}.json"
         if not path.is_file():
-            extra = [] if run == chosen else ["--no-baselines"]
             evaluate_main(
                 ["--model", str(run), "--episodes", str(args.episodes), "--json", str(path), "--no-video"]
                 + shlex.split(args.eval_args)
-                + extra
+                + ([] if reference is None else ["--no-baselines"])
             )
-        evals[run] = path
-    reference = json.loads(evals[chosen].read_text())
-    for run in runs:
-        ev = json.loads(evals[run].read_text())
-        if run != chosen and "baselines" not in ev:
-            _copy_baselines(reference, ev, evals[chosen].name)
-            evals[run].write_text(json.dumps(ev, indent=2, default=float))
+        if reference is None and "baselines" in json.loads(path.read_text()):
+            reference = path
+    for path in evals.values():
+        ev = json.loads(path.read_text())
+        if "baselines" not in ev:
+            _copy_baselines(json.loads(reference.read_text()), ev, reference.name)
+            path.write_text(json.dumps(ev, indent=2, default=float))
     for name in SHIPPED_FILES:
         if (chosen / name).is_file():
             shutil.copy2(chosen / name, args.out / name)
