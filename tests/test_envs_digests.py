@@ -53,7 +53,7 @@ DIGESTS = {  # case: (digest, episode ends)
     "reach_optimal": ("10f1c833ef437b3ce6d8314e554fe700d9ec5fed1f19da08c572f4b19c5255f9", 3),
     "reach_mixed": ("9efd5485fc3cc3a0125c3ed0d9c07756fffefd85d2de4f1e06b034d22a5e4720", 3),
     "catapult_v1": ("cf9863dd0f4a2867ab19c68c29adada3f0402ca011ae30164b28a198e51e7630", 34),
-    "reach_v1": ("33bae31b581db34af6c5b0b0fdec38dbd71ea44668844afec17d4cb42c7da72e", 3),
+    "reach_v1": ("ffe94b3d998cea2fb89d5e51955bb95f3c0f65bf45e66a00e45f81894100341a", 3),
     "sleeve_v1": ("5b9fc216c3bd89f934a4ec6b232eba0bd70c9e83c9245c408fc6617094c7c7f6", 4),
 }
 
@@ -176,10 +176,10 @@ VALUES = {  # case: rollout_values(case) on the digests' recording platform
     },
     "reach_v1": {
         "ends": 3,
-        "return": -694.4528829200091,
-        "first_return": -75.52580561608923,
-        "tip": [0.06365837713100318, -0.3800603796013716],
-        "obs": [0.14146305620670319, -0.8445786237716675, 0.0061461408622562885, -0.1153031587600708],
+        "return": -694.452782552279,
+        "first_return": -75.52577545718334,
+        "tip": [0.06365006089066551, -0.38006082504672545],
+        "obs": [0.14144457876682281, -0.8445796370506287, 0.006137376185506582, -0.11531152576208115],
     },
     "sleeve_v1": {
         "ends": 4,

@@ -182,3 +182,27 @@ def test_catapult_fast_flight_lands_where_stepping_lands():
     assert x_fast == pytest.approx(x_slow, abs=1e-9) and x_fast > 2.0
     assert r_fast == pytest.approx(r_slow, abs=1e-3)  # only the control cost of the flight steps differs
     assert n_fast < n_slow
+
+
+def test_reach_load_range_moves_the_optimal_length_with_the_load():
+    """load_length_range: each episode its own tip mass m = B / (g l_P^2), and the optimal-mode
+    target's l* = l_P lambda*(phi) scales with l_P at a fixed direction."""
+    env = gym.make("SoftArmReach-v1", target_mode="optimal")
+    u = env.unwrapped
+    assert u.load_length_range == (0.08, 0.11)
+    found = {}
+    for l_p in (0.08, 0.11):
+        env.reset(seed=0, options={"load_length": l_p, "target_direction": 1.2})
+        assert u.load_length == l_p
+        p = u.arm.params
+        assert p.tip_mass * p.gravity * l_p**2 == pytest.approx(p.bending_stiffness, rel=1e-12)
+        assert u._tip_base_damping == pytest.approx(p.damping.rayleigh_mass * p.tip_mass, rel=1e-12)  # A m
+        found[l_p] = u.optimal_configuration[1]
+    assert found[0.11] / found[0.08] == pytest.approx(0.11 / 0.08, rel=1e-9)
+    draws = {round(env.reset(seed=s)[1]["load_ratio"] / u.arm.outer_length() ** 2, 9) for s in range(6)}
+    assert len(draws) == 6  # a new load every episode
+    env.close()
+    with pytest.raises(ValueError, match="load_length_range"):
+        gym.make("SoftArmReach-v1", load_length_range=(0.05, 0.11))  # l* would leave length_range
+    with pytest.raises(ValueError, match="needs load_length_range"):
+        gym.make("SoftArmReach-v0").reset(seed=0, options={"load_length": 0.1})

@@ -178,8 +178,9 @@ class SoftArmReachEnv(SoftArmEnv):
     ## Starting State
     Straight rod at rest, alpha0 ~ U(-`reset_noise_scale`, `reset_noise_scale`) rad, l0 ~
     U(`length_range`); with `load_length_range`, the load length l_P ~ U(`load_length_range`)
-    (tip mass B / (g l_P^2)), so that l*(phi) = l_P lambda*(phi) moves with the load. Target: workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi,
-    min(0.95 alpha_s(l_t), pi)), side ~ U{-1, +1}; the target is the stable elastica tip at
+    (tip mass B / (g l_P^2)), so that l*(phi) = l_P lambda*(phi) moves with the load. Target:
+    workspace mode: l_t ~ U(`length_range`), alpha_t ~ U(0.15 pi, min(0.95 alpha_s(l_t), pi)),
+    side ~ U{-1, +1}; the target is the stable elastica tip at
     (side alpha_t, l_t). Optimal mode: phi ~ U(`optimal_phi_range`), side ~ U{-1, +1}; the target
     is (1 - `optimal_margin`) r_max(phi) in direction side phi. Mixed mode: either, with
     probability 1/2 each.
@@ -247,7 +248,7 @@ class SoftArmReachEnv(SoftArmEnv):
       clamp and the feed (their saturated forces chattered between the
       limits, `models.builder._servo_armature`) and the feed command capped at `max_feed_speed`
       also when it returns the arm into `length_range`.
-    * v1: the task the shipped agent solved: `target_mode="mixed"`, `precision_observation`,
+    * v1: the task the -v0 agent solved: `target_mode="mixed"`, `precision_observation`,
       `optimal_length_observation`, `optimal_length_tolerance=0.05`, `length_weight=1`
       (``V1_KWARGS``), the load sampled per episode (`load_length_range=(0.08, 0.11)`,
       `length_range=(0.18, 0.45)`), and synchronous observations (the tip is read after the last
@@ -554,10 +555,14 @@ class SoftArmReachEnv(SoftArmEnv):
 
     def _set_load_length(self, load_length):
         """The load of the episode: l_P = sqrt(B/P) [m], so the tip mass is m = B / (g l_P^2)."""
+        mass = self._bending / (self._g * load_length * load_length)
+        # the tip's own damping is mass-proportional (Rayleigh A m), as the arm's
+        self._tip_base_damping = self._tip_base_damping * (mass / self._tip_mass)
+        self._tip_base_damping_floats = tuple(self._tip_base_damping.tolist())
         self._load_length = load_length
-        self._tip_mass = self._bending / (self._g * load_length * load_length)
-        self._load = self._tip_mass * self._g
-        self._set_tip_mass(self._tip_mass)
+        self._tip_mass = mass
+        self._load = mass * self._g
+        self._set_tip_mass(mass)
 
     def _parse_reset_options(self, options):
         out = {}
