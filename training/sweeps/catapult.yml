@@ -4,9 +4,9 @@
 name: catapult_sac_5_seeds
 env: SoftArmCatapult-v1
 algo: sac
-# A fixed step budget, not a wall-clock one, so that seeds and machines compare: about the steps
-# of the shipped agent, whose 1 h run stopped there.
-timesteps: 100000
+# A fixed step budget, not a wall-clock one, so that seeds and machines compare: the steps the
+# shipped seeds trained in their 25-30 min on two shared cores.
+timesteps: 52000
 search: grid
 metric: mean_landing_distance
 mode: max
