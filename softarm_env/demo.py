@@ -2,9 +2,9 @@ r"""The main-job demo: the shipped agents in MuJoCo, their videos, the throw aga
 
 ``run_demo(out_dir, agents_dir=None) -> int`` (wired into ``softarm demo [--agents DIR]``):
 
-1. finds the shipped agents (:func:`find_agents_dir`) and loads those of ``SoftArmCatapult-v0``,
-   ``SoftArmReach-v0`` and ``SoftArmSleeve-v0`` (stable-baselines3 model + VecNormalize
-   statistics + ``config.yml``; see :func:`load_agent`);
+1. finds the shipped agents (:func:`find_agents_dir`) and loads those of the recommended ids
+   ``SoftArmCatapult-v1``, ``SoftArmReach-v1`` and ``SoftArmSleeve-v1`` (stable-baselines3 model
+   + VecNormalize statistics + ``config.yml``; see :func:`load_agent`);
 2. runs each for a few seeded episodes in MuJoCo next to the scripted baselines of
    ``softarm_env.baselines`` (and the rigid-arm throw), and renders one episode of each agent to
    mp4 offscreen (``softarm_env.video``);
@@ -50,7 +50,7 @@ __all__ = [
 MODELS_DIR = Path(__file__).resolve().parents[1] / "training" / "models"
 
 #: The envs whose shipped agents the demo runs, in order.
-DEMO_ENV_IDS = ("SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0")
+DEMO_ENV_IDS = ("SoftArmCatapult-v1", "SoftArmReach-v1", "SoftArmSleeve-v1")
 
 
 def _holds_agents(folder):

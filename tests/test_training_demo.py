@@ -9,6 +9,7 @@ import pytest
 
 import softarm_env  # noqa: F401
 from softarm_env.demo import _snap_from_energy, simulated_potential_energy
+from softarm_env.envs import ENV_IDS
 
 
 def test_simulated_potential_energy_follows_the_elastica_branch_while_turning_slowly():
@@ -51,7 +52,7 @@ def test_snap_from_energy_on_a_synthetic_trace():
     assert none["snap_angle_sim"] is None
 
 
-def _fake_agent(folder, env_id="SoftArmSleeve-v0"):
+def _fake_agent(folder, env_id="SoftArmSleeve-v1"):
     (folder / env_id).mkdir(parents=True)
     (folder / env_id / "model.zip").write_bytes(b"")
     return folder
@@ -88,7 +89,7 @@ def test_demo_without_agents_names_the_option(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("env_id", ["SoftArmCatapult-v0", "SoftArmReach-v0", "SoftArmSleeve-v0"])
+@pytest.mark.parametrize("env_id", ENV_IDS)
 def test_shipped_agents_load_without_warnings(env_id):
     """SB3 warns on loading an n-step SAC model as saved ("n_steps is ignored"); load_agent must not."""
     import warnings
