@@ -60,6 +60,8 @@ def test_bad_input_names_the_parameter():
         massless_rod_rotation(1.5, 3.0, 3.5, 0.0)
     with pytest.raises(ValueError, match="alpha_end"):
         massless_rod_rotation(1.5, 3.0, 2.0, 0.005)
+    with pytest.raises(ValueError, match="ramp_t0"):
+        massless_rod_rotation(1.5, 3.0, 3.5, 0.005, ramp_t0=-1.0)
     with pytest.raises(ValueError, match="load_ratio"):
         massless_rod_rotation(float("nan"), 3.0, 3.5, 0.005)
 

@@ -183,7 +183,7 @@ def massless_rod_rotation(
     kappa_c = real("kappa_c", kappa_c, 0.0, low_open=True)
     zeta = 0.25 * math.pi**2 * r
     upsilon = 2.0 * math.sqrt(3.0) * damping
-    tau = 0.5 / math.sqrt(3.0) if ramp_t0 is None else float(ramp_t0)
+    tau = 0.5 / math.sqrt(3.0) if ramp_t0 is None else real("ramp_t0", ramp_t0, 0.0)
 
     def clamp_angle(t):
         lag = tau * (1.0 - math.exp(-t / tau)) if tau > 0 else 0.0
