@@ -1,0 +1,54 @@
+env_id: SoftArmSleeve-v1
+algo: sac
+seed: 0
+timesteps: 100000
+n_envs: 1
+vec_env: DummyVecEnv
+env_kwargs: {}
+train_env_kwargs: {}
+hyperparams:
+  n_timesteps: 100000
+  policy: MlpPolicy
+  n_steps: 3
+  normalize:
+    norm_obs: true
+    norm_reward: false
+  learning_rate: 0.0003
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 4
+  gradient_steps: 1
+  policy_kwargs:
+    net_arch:
+    - 128
+    - 128
+  eval_freq: 10000
+  eval_episodes: 10
+normalize:
+  norm_obs: true
+  norm_reward: false
+  gamma: 0.99
+eval_freq: 10000
+eval_episodes: 10
+command: training/train.py --env SoftArmSleeve-v1 --algo sac --seed 0 --max-minutes
+  25 --ship training/logs/ship/SoftArmSleeve-v1/seed0 --ship-best --final-eval 100
+  --no-progress
+started: '2026-12-17T13:29:52'
+versions:
+  python: 3.11.7
+  stable_baselines3: 2.9.2
+  torch: 2.13.0+cpu
+  gymnasium: 1.4.0
+  mujoco: 4.0.1
+wall_time_s: 1500.0
+trained_timesteps: 86333
+max_minutes: 25.0
+stopped_by_wall_clock: true
+finished: '2026-12-17T13:55:00'
+shipped_checkpoint:
+  file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
+  timesteps: 80000
+  eval_return: 174.75869169999999
