@@ -70,11 +70,12 @@ def main(argv=None) -> int:
     seeds_dir = args.out / "seeds"
     seeds_dir.mkdir(parents=True, exist_ok=True)
     chosen = median_run(runs)
-    evals = {}
-    reference = None  # the first evaluation with the baselines: they serve every seed
+    evals = {run: seeds_dir / f"seed{yaml.safe_load((run / 'config.yml').read_text())['seed']}.json" for run in runs}
+    # an evaluation with the baselines serves every seed: an existing one, else the median's
+    with_baselines = [f for f in evals.values() if f.is_file() and "baselines" in json.loads(f.read_text())]
+    reference = with_baselines[0] if with_baselines else None
     for run in sorted(runs, key=lambda r: r != chosen):
-        seed = yaml.safe_load((run / "config.yml").read_text())["seed"]
-        evals[run] = path = seeds_dir / f"seed{seed}.json"
+        path = evals[run]
         if not path.is_file():
             evaluate_main(
                 ["--model", str(run), "--episodes", str(args.episodes), "--json", str(path), "--no-video"]
