@@ -65,9 +65,10 @@ SoftArmSleeve-v0: &sleeve
   eval_freq: 10000  # ~10 evaluations per run
   eval_episodes: 10  # enough to rank checkpoints
 
-# The -v1 ids: the same settings; their registered defaults already are the task settings above.
+# The -v1 ids: the same settings; their registered defaults are the task settings above, over a
+# range of loads (softarm_env.envs.V1_KWARGS).
 SoftArmCatapult-v1: *catapult
 SoftArmReach-v1:
   <<: *reach
-  env_kwargs: {}  # the registered -v1 defaults are the task the -v0 agent was trained on
+  env_kwargs: {}  # the registered -v1 defaults are the -v0 agent's task, over a range of loads
 SoftArmSleeve-v1: *sleeve
