@@ -201,9 +201,13 @@ def _task_metrics(metrics, env_kwargs):
 def evaluation_modes(agent: Agent):
     """[(name, env kwargs)] the agent is evaluated in: its training env, except that an agent
     trained on Reach's ``target_mode="mixed"`` is scored on workspace targets (success) and,
-    separately, on optimal-mode targets (its final length against l*)."""
+    separately, on optimal-mode targets (its final length against l*). The task is the env id's
+    registered keyword arguments (SoftArmReach-v1 registers "mixed") updated by the agent's."""
+    import gymnasium as gym
+
     kw = agent.env_kwargs
-    if agent.env_id.startswith("SoftArmReach") and kw.get("target_mode") == "mixed":
+    task = {**gym.spec(agent.env_id).kwargs, **kw}
+    if agent.env_id.startswith("SoftArmReach") and task.get("target_mode") == "mixed":
         return [("workspace", {**kw, "target_mode": "workspace"}), ("optimal", {**kw, "target_mode": "optimal"})]
     return [("training", dict(kw))]
 

@@ -105,3 +105,14 @@ def test_shipped_agents_load_without_warnings(env_id):
     if agent.algo in ("sac", "td3"):  # the n-step buffer is set up as in training
         want = "NStepReplayBuffer" if agent.model.n_steps > 1 else "ReplayBuffer"
         assert type(agent.model.replay_buffer).__name__ == want
+
+
+def test_reach_v1_agents_are_scored_on_both_target_kinds():
+    """SoftArmReach-v1 registers target_mode="mixed": an agent trained on it without env kwargs is
+    scored on workspace and on optimal-mode targets, as one trained on -v0 with "mixed"."""
+    from softarm_env.demo import Agent, evaluation_modes
+
+    modes = evaluation_modes(Agent("SoftArmReach-v1", "sac", {"shaping_gamma": 0.99}, None, None, None))
+    assert [(name, kw["target_mode"]) for name, kw in modes] == [("workspace", "workspace"), ("optimal", "optimal")]
+    assert all(kw["shaping_gamma"] == 0.99 for _, kw in modes)
+    assert [name for name, _ in evaluation_modes(Agent("SoftArmReach-v0", "sac", {}, None, None, None))] == ["training"]
