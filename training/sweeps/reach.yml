@@ -5,8 +5,8 @@ name: reach_sac_5_seeds
 env: SoftArmReach-v1
 algo: sac
 # A fixed step budget, not a wall-clock one, so that seeds and machines compare: about the steps
-# of the shipped agent, whose 55 min run stopped there.
-timesteps: 200000
+# the shipped seeds trained in their 25 min on two shared cores (65k-75k).
+timesteps: 70000
 search: grid
 metric: success_rate
 mode: max
