@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import importlib
-import inspect
 import json
 import os
 import sys
@@ -79,10 +77,9 @@ def build_parser():
 
 
 def _has_load_ratio(agent):
-    from softarm_env.envs import ENV_SPECS
+    from training.train import env_arguments
 
-    module, cls = ENV_SPECS[agent.env_id][0].split(":")
-    return "load_ratio_range" in inspect.signature(getattr(importlib.import_module(module), cls)).parameters
+    return "load_ratio_range" in env_arguments(agent.env_id)
 
 
 def _searched_throw(table, env_id, load_ratio, search_seeds, env_kwargs, search):

@@ -156,7 +156,7 @@ def train(args) -> Path:
     if norm_kwargs is not None and "gamma" in hp:
         norm_kwargs.setdefault("gamma", hp["gamma"])
     # Potential-based shaping leaves the optimal policy unchanged only with the agent's discount.
-    if "gamma" in hp and "shaping_gamma" in _env_arguments(env_id) and "shaping_gamma" not in env_kwargs:
+    if "gamma" in hp and "shaping_gamma" in env_arguments(env_id) and "shaping_gamma" not in env_kwargs:
         env_kwargs["shaping_gamma"] = float(hp["gamma"])
 
     # Training aids (e.g. exploring starts) apply to the training envs only: the EvalCallback,
@@ -279,7 +279,7 @@ def train(args) -> Path:
     return run
 
 
-def _env_arguments(env_id):
+def env_arguments(env_id):
     """Constructor argument names of the env class behind ``env_id``."""
     import inspect
 
