@@ -1,9 +1,10 @@
 """Training callbacks: a tqdm progress bar (SB3's own needs ``rich``, which the project does not
-install), a wall-clock budget and a success-tolerance curriculum."""
+install), the run's wall clock and its budget, evaluations logged against wall time, the learner's
+own rate, and a success-tolerance curriculum."""
 
 from __future__ import annotations
 
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 
 class TqdmCallback(BaseCallback):
@@ -31,22 +32,17 @@ class TqdmCallback(BaseCallback):
 
 
 class WallClockLimit(BaseCallback):
-    """Stop ``model.learn`` once ``minutes`` of wall time have passed (the run then ends normally)."""
+    """Stop ``model.learn`` once the run's wall time (``clock``, a :class:`RunClock`; default: from
+    now) passes ``minutes`` (the run then ends normally)."""
 
-    def __init__(self, minutes: float):
+    def __init__(self, minutes: float, clock=None):
         super().__init__()
         self.seconds = 60.0 * float(minutes)
+        self.clock = clock if clock is not None else RunClock()
         self.stopped_at = None
 
-    def _on_training_start(self) -> None:
-        import time
-
-        self._t0 = time.monotonic()
-
     def _on_step(self) -> bool:
-        import time
-
-        if time.monotonic() - self._t0 > self.seconds:
+        if self.clock.elapsed() > self.seconds:
             self.stopped_at = int(self.num_timesteps)
             return False
         return True
@@ -107,3 +103,78 @@ class SuccessToleranceCurriculum(BaseCallback):
         if self.num_timesteps % self.every < self.training_env.num_envs:
             self._set()
         return True
+
+
+class RunClock:
+    """Wall time of a run in seconds, from ``start()``, plus ``offset_s`` (the earlier processes of a resumed run)."""
+
+    def __init__(self, offset_s: float = 0.0):
+        import time
+
+        self.offset_s = float(offset_s)
+        self._t0 = time.monotonic()
+
+    def start(self) -> None:
+        import time
+
+        self._t0 = time.monotonic()
+
+    def elapsed(self) -> float:
+        import time
+
+        return self.offset_s + time.monotonic() - self._t0
+
+
+class TimedEvalCallback(EvalCallback):
+    """SB3's EvalCallback that also logs the run's wall time of each evaluation (``wall_time_s`` in
+    evaluations.npz), for learning curves against wall-clock time."""
+
+    def __init__(self, *args, clock: RunClock, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.clock = clock
+        self.wall_times = []
+
+    def _on_step(self) -> bool:
+        import numpy as np
+
+        n = len(self.evaluations_timesteps)
+        go_on = super()._on_step()
+        if len(self.evaluations_timesteps) > n:
+            self.wall_times.append(self.clock.elapsed())
+            if self.log_path is not None:
+                extra = {"successes": self.evaluations_successes} if self.evaluations_successes else {}
+                np.savez(
+                    self.log_path,
+                    timesteps=self.evaluations_timesteps,
+                    results=self.evaluations_results,
+                    ep_lengths=self.evaluations_length,
+                    wall_time_s=self.wall_times,
+                    **extra,
+                )
+        return go_on
+
+
+class LearnerRate(BaseCallback):
+    """The learner's own rate: env steps per second of wall time once learning has started
+    (``learning_starts`` env steps of random actions excluded), updates and evaluations included."""
+
+    def __init__(self, learning_starts: int = 0):
+        super().__init__()
+        self.learning_starts = int(learning_starts)
+        self._start = None
+        self.steps_per_second = None
+
+    def _on_step(self) -> bool:
+        import time
+
+        if self._start is None and self.num_timesteps >= self.learning_starts:
+            self._start = (self.num_timesteps, time.monotonic())
+        return True
+
+    def _on_training_end(self) -> None:
+        import time
+
+        if self._start is not None:
+            steps, t = self._start
+            dt = time.monotonic() - t
+            self.steps_per_second = (self.num_timesteps - steps) / dt if dt > 0 else None

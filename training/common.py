@@ -24,7 +24,9 @@ import yaml
 TRAINING_DIR = Path(__file__).resolve().parent
 HYPERPARAMS_DIR = TRAINING_DIR / "hyperparams"
 MODELS_DIR = TRAINING_DIR / "models"
-ALGOS = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3", "tqc", "crossq")
+# TQC and CrossQ live in sb3-contrib, imported only when asked for.
+_CONTRIB = {"tqc": "TQC", "crossq": "CrossQ"}
 
 
 def register():
@@ -75,6 +77,33 @@ def save_yaml(data, path):
 def load_yaml(path):
     with open(path) as f:
         return yaml.safe_load(f)
+
+
+def algorithm_class(algo: str):
+    """The SB3 (or sb3-contrib) class of ``algo`` (one of ALGOS)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    if algo in _CONTRIB:
+        try:
+            import sb3_contrib
+        except ImportError:
+            raise SystemExit(f"algo {algo!r} needs sb3-contrib: pip install sb3-contrib") from None
+        return getattr(sb3_contrib, _CONTRIB[algo])
+    import stable_baselines3
+
+    return getattr(stable_baselines3, algo.upper())
+
+
+def env_arguments(env_id):
+    """Constructor argument names of the env class behind ``env_id``."""
+    import inspect
+
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    register()
+    creator = load_env_creator(gym.spec(env_id).entry_point)
+    return set(inspect.signature(creator).parameters)
 
 
 def make_registered_env(env_id: str, **env_kwargs):

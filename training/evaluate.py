@@ -77,7 +77,7 @@ def build_parser():
 
 
 def _has_load_ratio(agent):
-    from training.train import env_arguments
+    from training.common import env_arguments
 
     return "load_ratio_range" in env_arguments(agent.env_id)
 

@@ -8,6 +8,12 @@ arguments (values are parsed as YAML: ``--env-kwargs target_mode=optimal length_
 The run folder ``<log-folder>/<algo>/<env id>_<n>/`` gets the files listed in
 ``training/common.py``; ``--ship DIR`` copies what loading needs (model, VecNormalize stats,
 config) into DIR at the end.
+
+A run checkpoints every ``--checkpoint-every`` env steps (``training/checkpoints.py``: model,
+replay buffer, VecNormalize statistics, step count, RNG states, each file written atomically);
+``train.py --resume RUN_DIR`` continues a killed run to its budget with the run's own settings.
+``--warm-start DIR`` starts from the networks (and the observation statistics) of a trained agent
+whose observation and action spaces are the same, e.g. a ``-v0`` agent on its ``-v1`` task.
 """
 
 from __future__ import annotations
@@ -20,12 +26,21 @@ import os
 import platform
 import shutil
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
 
-from training.common import ALGOS, load_hyperparams, make_registered_env, parse_key_values, register, save_yaml  # noqa: E402
+from training.common import (  # noqa: E402
+    ALGOS,
+    algorithm_class,
+    env_arguments,
+    load_hyperparams,
+    load_yaml,
+    make_registered_env,
+    parse_key_values,
+    register,
+    save_yaml,
+)
 
 # Keys of the YAML entries that are not constructor arguments of the algorithm.
 _RUN_KEYS = (
@@ -46,8 +61,8 @@ _INFO_KEYS = ("is_success", "landing_distance", "final_error", "length_error_vs_
 
 def build_parser():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--env", required=True, help="environment id, e.g. SoftArmReach-v0")
-    p.add_argument("--algo", required=True, choices=ALGOS)
+    p.add_argument("--env", help="environment id, e.g. SoftArmReach-v1 (required unless --resume)")
+    p.add_argument("--algo", choices=ALGOS, help="required unless --resume")
     p.add_argument("--timesteps", type=int, default=None, help="total env steps (default: n_timesteps of the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel training envs (default: YAML, else 1)")
     p.add_argument(
@@ -79,6 +94,20 @@ def build_parser():
         default=0,
         metavar="N",
         help="with --ship: then run training/evaluate.py on it over N episodes (writes eval.json + mp4)",
+    )
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=20_000,
+        metavar="STEPS",
+        help="env steps between checkpoints (<run>/checkpoints/, the newest two kept; 0: none)",
+    )
+    p.add_argument("--resume", default=None, metavar="RUN_DIR", help="continue the killed run RUN_DIR to its budget")
+    p.add_argument(
+        "--warm-start",
+        default=None,
+        metavar="DIR",
+        help="start from the networks and observation statistics of the agent in DIR (same spaces and algo)",
     )
     p.add_argument("--verbose", type=int, default=0)
     return p
@@ -123,7 +152,27 @@ def _probe_info_keys(env_id, env_kwargs):
     return tuple(k for k in _INFO_KEYS if k in info)
 
 
-def train(args) -> Path:
+def _resumed_args(run: Path):
+    """The parsed command line of the run ``run`` (its config.yml), and its newest intact checkpoint."""
+    from training.checkpoints import latest_checkpoint
+
+    config_path = run / "config.yml"
+    if not config_path.is_file():
+        raise SystemExit(f"--resume {run}: no config.yml there; is it a run folder of train.py?")
+    checkpoint = latest_checkpoint(run)
+    args = build_parser().parse_args(load_yaml(config_path)["argv"])
+    return args, checkpoint
+
+
+def train(args, on_checkpoint=None) -> Path:
+    """Train (or, with ``args.resume``, continue) one run; returns its folder. ``on_checkpoint(folder)``
+    is called after every checkpoint (the sweep's report to Ray Tune)."""
+    resume = Path(args.resume) if getattr(args, "resume", None) else None
+    checkpoint = None
+    if resume is not None:
+        no_progress = args.no_progress
+        args, checkpoint = _resumed_args(resume)
+        args.no_progress = no_progress
     # Cheap checks first: a typo should fail before torch is imported.
     hp = load_hyperparams(args.algo, args.env)
     hp.update(parse_key_values(args.hyperparams, "--hyperparams"))
@@ -134,14 +183,21 @@ def train(args) -> Path:
     import gymnasium as gym
     import mujoco
     import stable_baselines3
-    from stable_baselines3 import PPO, SAC, TD3
-    from stable_baselines3.common.callbacks import EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     from softarm_env.sb3.vector import BatchedSubprocVecEnv
-    from training.callbacks import SaveVecNormalizeOnBest, SuccessToleranceCurriculum, TqdmCallback, WallClockLimit
+    from training import checkpoints
+    from training.callbacks import (
+        LearnerRate,
+        RunClock,
+        SaveVecNormalizeOnBest,
+        SuccessToleranceCurriculum,
+        TimedEvalCallback,
+        TqdmCallback,
+        WallClockLimit,
+    )
 
     register()
     env_id, algo = args.env, args.algo
@@ -163,7 +219,7 @@ def train(args) -> Path:
     # evaluate.py and the demo run the task itself, env_kwargs.
     train_env_kwargs = {**env_kwargs, **(hp.get("train_env_kwargs") or {})}
 
-    run = _next_run_dir(Path(args.log_folder) / algo, env_id)
+    run = resume if resume is not None else _next_run_dir(Path(args.log_folder) / algo, env_id)
     info_keys = _probe_info_keys(env_id, train_env_kwargs)
     vec_cls = (
         {"batched": BatchedSubprocVecEnv, "subproc": SubprocVecEnv}.get(args.vec_env, DummyVecEnv)
@@ -176,7 +232,7 @@ def train(args) -> Path:
         seed=args.seed,
         env_kwargs=train_env_kwargs,
         monitor_dir=str(run / "monitor"),
-        monitor_kwargs={"info_keywords": info_keys},
+        monitor_kwargs={"info_keywords": info_keys, "override_existing": resume is None},
         vec_env_cls=vec_cls,
         vec_env_kwargs={"step_in_main": True} if vec_cls is BatchedSubprocVecEnv else None,
     )
@@ -189,7 +245,11 @@ def train(args) -> Path:
         vec_env_cls=DummyVecEnv,
     )
     if norm_kwargs is not None:
-        env = VecNormalize(env, **norm_kwargs)
+        env = (
+            VecNormalize.load(str(checkpoint / "vecnormalize.pkl"), env)
+            if checkpoint is not None
+            else VecNormalize(env, **norm_kwargs)
+        )
         eval_env = VecNormalize(
             eval_env,
             training=False,
@@ -197,71 +257,98 @@ def train(args) -> Path:
             **{k: v for k, v in norm_kwargs.items() if k not in ("norm_reward",)},
         )
 
-    config = {
-        "env_id": env_id,
-        "algo": algo,
-        "seed": args.seed,
-        "timesteps": timesteps,
-        "n_envs": n_envs,
-        "vec_env": vec_cls.__name__,
-        "env_kwargs": env_kwargs,
-        "train_env_kwargs": train_env_kwargs,
-        "hyperparams": copy.deepcopy(hp),
-        "normalize": norm_kwargs,
-        "eval_freq": eval_freq,
-        "eval_episodes": eval_episodes,
-        "command": getattr(args, "command", None) or " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
-        "started": datetime.datetime.now().isoformat(timespec="seconds"),
-        "versions": {
-            "python": platform.python_version(),
-            "stable_baselines3": str(stable_baselines3.__version__),
-            "torch": str(torch.__version__),
-            "gymnasium": str(gym.__version__),
-            "mujoco": str(mujoco.__version__),
-        },
-    }
+    if resume is not None:
+        config = load_yaml(run / "config.yml")
+        config.setdefault("resumed_from", []).append(checkpoint.name)
+    else:
+        config = {
+            "env_id": env_id,
+            "algo": algo,
+            "seed": args.seed,
+            "timesteps": timesteps,
+            "n_envs": n_envs,
+            "vec_env": vec_cls.__name__,
+            "env_kwargs": env_kwargs,
+            "train_env_kwargs": train_env_kwargs,
+            "hyperparams": copy.deepcopy(hp),
+            "normalize": norm_kwargs,
+            "eval_freq": eval_freq,
+            "eval_episodes": eval_episodes,
+            "warm_start": args.warm_start,
+            "command": getattr(args, "command", None) or " ".join([Path(sys.argv[0]).as_posix()] + sys.argv[1:]),
+            "argv": _argv_of(args),
+            "started": datetime.datetime.now().isoformat(timespec="seconds"),
+            "versions": {
+                "python": platform.python_version(),
+                "stable_baselines3": str(stable_baselines3.__version__),
+                "torch": str(torch.__version__),
+                "gymnasium": str(gym.__version__),
+                "mujoco": str(mujoco.__version__),
+            },
+        }
     save_yaml(config, run / "config.yml")
 
-    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
-    model = cls(
-        hp.get("policy", "MlpPolicy"),
-        env,
-        seed=args.seed,
-        verbose=args.verbose,
-        device="cpu",
-        **_algo_kwargs(hp, algo, env.action_space.shape[0]),
-    )
-    model.set_logger(configure(str(run), ["csv"] + (["stdout"] if args.verbose else [])))
-    callbacks = [
-        EvalCallback(
-            eval_env,
-            n_eval_episodes=eval_episodes,
-            eval_freq=max(1, eval_freq // n_envs),
-            log_path=str(run),
-            best_model_save_path=str(run),
-            callback_on_new_best=SaveVecNormalizeOnBest(run / "best_vecnormalize.pkl")
-            if norm_kwargs is not None
-            else None,
-            deterministic=True,
-            verbose=0,
+    cls = algorithm_class(algo)
+    if checkpoint is not None:
+        model = cls.load(checkpoint / "model.zip", env=env, device="cpu")
+        if (checkpoint / "replay_buffer.pkl").is_file():
+            model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+        state = checkpoints.read_state(checkpoint)
+        checkpoints.set_rng_state(state["rng"], env)
+        if (run / "progress.csv").is_file():  # SB3's CSV logger truncates its file: keep the earlier part
+            os.replace(run / "progress.csv", run / f"progress_until_{state['num_timesteps']}.csv")
+    else:
+        state = None
+        model = cls(
+            hp.get("policy", "MlpPolicy"),
+            env,
+            seed=args.seed,
+            verbose=args.verbose,
+            device="cpu",
+            **_algo_kwargs(hp, algo, env.action_space.shape[0]),
         )
-    ]
+        if args.warm_start:
+            _warm_start(model, Path(args.warm_start), env)
+    model.set_logger(configure(str(run), ["csv"] + (["stdout"] if args.verbose else [])))
+    clock = RunClock(state["wall_time_s"] if state else 0.0)
+    evaluation = TimedEvalCallback(
+        eval_env,
+        n_eval_episodes=eval_episodes,
+        eval_freq=max(1, eval_freq // n_envs),
+        log_path=str(run),
+        best_model_save_path=str(run),
+        callback_on_new_best=SaveVecNormalizeOnBest(run / "best_vecnormalize.pkl") if norm_kwargs is not None else None,
+        deterministic=True,
+        verbose=0,
+        clock=clock,
+    )
+    if state is not None:
+        checkpoints.restore_eval_log(evaluation, state["eval_log"])
+        evaluation.n_calls = state["num_timesteps"] // n_envs  # the evaluations keep their schedule
+    rate = LearnerRate(hp.get("learning_starts", 0) if algo != "ppo" else 0)
+    callbacks = [evaluation, rate]
+    if args.checkpoint_every:
+        callbacks.append(checkpoints.PeriodicCheckpoint(run, args.checkpoint_every, clock, evaluation, on_checkpoint))
     curriculum = hp.get("success_tolerance_curriculum")
     if curriculum is not None:  # {start, end, steps}: the training envs only (see SuccessToleranceCurriculum)
         callbacks.append(SuccessToleranceCurriculum(**curriculum))
-    limit = WallClockLimit(args.max_minutes) if args.max_minutes else None
+    limit = WallClockLimit(args.max_minutes, clock) if args.max_minutes else None
     if limit is not None:
         callbacks.append(limit)
     if not args.no_progress:
         callbacks.append(TqdmCallback(timesteps, desc=f"{algo} {env_id}"))
-    t0 = time.perf_counter()
-    model.learn(total_timesteps=timesteps, callback=callbacks)
-    wall = time.perf_counter() - t0
+    remaining = timesteps - (state["num_timesteps"] if state else 0)
+    clock.start()
+    model.learn(total_timesteps=remaining, callback=callbacks, reset_num_timesteps=state is None)
+    wall = clock.elapsed()
     model.save(run / "model.zip")
     if norm_kwargs is not None:
         env.save(str(run / "vecnormalize.pkl"))
     config["wall_time_s"] = round(wall, 1)
     config["trained_timesteps"] = int(model.num_timesteps)
+    config["steps_per_second"] = round(model.num_timesteps / wall, 1) if wall > 0 else None
+    if rate.steps_per_second is not None:  # this process's rate once learning started
+        config["steps_per_second_learning"] = round(rate.steps_per_second, 1)
     if limit is not None:
         config["max_minutes"] = args.max_minutes
         config["stopped_by_wall_clock"] = limit.stopped_at is not None
@@ -279,15 +366,46 @@ def train(args) -> Path:
     return run
 
 
-def env_arguments(env_id):
-    """Constructor argument names of the env class behind ``env_id``."""
-    import inspect
+def _argv_of(args) -> list:
+    """The train.py command line that reproduces ``args`` (stored in config.yml for --resume)."""
+    parser = build_parser()
+    argv = []
+    for action in parser._actions:
+        if not action.option_strings or action.dest in ("help", "resume"):
+            continue
+        value = getattr(args, action.dest)
+        if value is None or value is False or value == action.default and action.dest not in ("env", "algo"):
+            continue
+        flag = action.option_strings[-1]
+        if value is True:
+            argv.append(flag)
+        elif isinstance(value, list):
+            argv += [flag, *map(str, value)] if value else []
+        else:
+            argv += [flag, str(value)]
+    return argv
 
-    import gymnasium as gym
-    from gymnasium.envs.registration import load_env_creator
 
-    creator = load_env_creator(gym.spec(env_id).entry_point)
-    return set(inspect.signature(creator).parameters)
+def _warm_start(model, source: Path, env) -> None:
+    """Load the networks of the agent in ``source`` into ``model``, and its observation statistics
+    into the training VecNormalize; the spaces must be the same."""
+    import pickle
+
+    if not (source / "model.zip").is_file():
+        raise SystemExit(f"--warm-start {source}: no model.zip there")
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    data, _, _ = load_from_zip_file(source / "model.zip", device="cpu")
+    for space in ("observation_space", "action_space"):
+        theirs, ours = data.get(space), getattr(model, space)
+        if theirs is not None and theirs.shape != ours.shape:
+            raise SystemExit(f"--warm-start {source}: its {space} has shape {theirs.shape}, this env's {ours.shape}")
+    model.set_parameters(str(source / "model.zip"), exact_match=True, device="cpu")
+    stats = source / "vecnormalize.pkl"
+    vec = model.get_vec_normalize_env()
+    if vec is not None and stats.is_file():
+        with open(stats, "rb") as f:
+            vec.obs_rms = pickle.load(f).obs_rms
 
 
 def ship(run: Path, dest: Path, best: bool = False) -> None:
@@ -327,9 +445,18 @@ def ship(run: Path, dest: Path, best: bool = False) -> None:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.resume is None and (args.env is None or args.algo is None):
+        parser.error("--env and --algo are required (or --resume RUN_DIR)")
     os.environ.setdefault("MPLBACKEND", "Agg")
-    train(args)
+    from training.checkpoints import CheckpointError
+
+    try:
+        train(args)
+    except CheckpointError as e:
+        print(f"train.py: cannot resume: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
