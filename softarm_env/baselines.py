@@ -24,6 +24,9 @@ r"""Scripted baselines for the soft-arm environments, evaluated on the environme
   policy, a constant clamp speed with the release commanded from a fixed step on, found by
   exhaustive search on the env itself: the reference a learned throw must beat to be more than a
   timing.
+* :func:`best_fixed_length_throw` (SoftArmCatapult-v1): that search over a grid of arm lengths of
+  one device (a fixed rod B, tip load P, motor and ground), the distances in metres: the simulated
+  best length to throw with, beside ``softarm_env.elastica.optimal_throw_length``.
 * :func:`evaluate` runs a policy for N seeded episodes and returns the task metrics.
 """
 
@@ -42,6 +45,7 @@ __all__ = [
     "OpenLoopThrowPolicy",
     "open_loop_throw",
     "best_open_loop_throw",
+    "best_fixed_length_throw",
     "sleeve_equilibrium_angle",
     "SleeveEquilibriumPolicy",
     "evaluate",
@@ -236,6 +240,131 @@ def best_open_loop_throw(
         "seeds": seeds,
         "episodes": len(tried) * len(seeds),
         "grid": [[s, k, float(np.mean(d))] for (s, k), d in sorted(tried.items())],
+    }
+
+
+#: Load ratios P/Pcr at the lengths of the default grid of :func:`best_fixed_length_throw` (the
+#: lengths l = l0 sqrt(r / r_ref) of its device).
+FIXED_LENGTH_LOAD_RATIOS = (1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0)
+
+
+def best_fixed_length_throw(
+    env_id="SoftArmCatapult-v1",
+    lengths=None,
+    reference_load_ratio=3.0,
+    seeds=range(5),
+    speeds=OPEN_LOOP_SPEEDS,
+    release_steps=None,
+    refine=2,
+    **env_kwargs,
+):
+    r"""The simulated best arm length of one device: :func:`best_open_loop_throw` at each length.
+
+    **The device** is the env's own at its reference length l0 (its preset's length): the rod's
+    bending stiffness B, the tip load P = ``reference_load_ratio`` Pcr(l0), the ground at the depth
+    H = ``ground_depth`` l0 below the clamp and the motor's speed limit omega = ``max_clamp_speed``
+    [rad/s] (the env's values, defaults or those passed in ``env_kwargs``). Only its arm length l
+    changes, as a sleeve would set it, so that P/Pcr = 4 P l^2 / (pi^2 B) = r_ref (l / l0)^2.
+
+    **How one length is simulated.** The env's arm is l0 long, but at a fixed load ratio the
+    tip-mass dynamics in Froude units (lengths / l, time / sqrt(l / g)) depend only on P/Pcr, the
+    ground depth / l and the motor speed omega sqrt(l / g) (the rod's own inertia and damping
+    aside). The arm of length l is therefore the env at P/Pcr = r_ref (l / l0)^2 with
+    ``ground_depth`` = H / l and ``max_clamp_speed`` = omega sqrt(l / l0) (time runs
+    sqrt(l / l0) times slower on the long arm), and its landing distance in metres is the env's
+    landing distance / l times l. What the map does not carry over: the rod's mass relative to
+    the tip mass, rho A l / m, is (l / l0)^3 times the env's on the real arm; the env's Rayleigh
+    damping (``Damping.fe_model``) is per second, not per sqrt(l / g); and the control step of
+    the real arm is the env's times sqrt(l / l0). At l = l0 the simulated arm is the env itself.
+
+    ``lengths`` [m]: the arm lengths (default: those of the load ratios
+    ``FIXED_LENGTH_LOAD_RATIOS``); each one must put P/Pcr in (1, 25] (a snap-back) and the
+    clamp above the ground, l < H. ``seeds``, ``speeds``, ``release_steps`` and ``refine`` are
+    those of :func:`best_open_loop_throw` (one search per length).
+
+    Returns a dict: the device (``reference_length`` l0 [m], ``bending_stiffness`` [N m^2],
+    ``tip_load`` [N], ``ground_depth`` H [m], ``max_clamp_speed`` [rad/s], ``gravity``), ``seeds``,
+    and per length (lists in the order of ``lengths``) ``lengths`` [m], ``load_ratios``,
+    ``distances`` [m] (mean over the seeds), ``distances_over_reference`` (/ l0), ``throws`` (the
+    search's best throw: speed, release_step, landing_distances / l, episodes, and the env
+    arguments it ran with); then ``best_length`` [m], ``best_load_ratio``, ``best_distance`` [m]
+    and ``best_distance_over_reference`` of the farthest of them.
+    """
+    import gymnasium as gym
+
+    from .envs import register_envs
+
+    if "load_ratio_range" in env_kwargs:
+        raise ValueError("pass lengths, not load_ratio_range: each length sets its own load ratio")
+    seeds = [int(s) for s in seeds]
+    r_ref = float(reference_load_ratio)
+    if not (1.0 < r_ref <= 25.0):
+        raise ValueError(f"reference_load_ratio must lie in (1, 25] (a snap-back), got {reference_load_ratio!r}")
+    register_envs()
+    env = gym.make(env_id, load_ratio_range=(r_ref, r_ref), **env_kwargs)
+    try:
+        u = env.unwrapped
+        l0 = float(u.arm_length)
+        prm = u.arm.params
+        depth = -float(u.ground_y)  # H [m] below the clamp
+        omega = float(u.max_clamp_speed)
+    finally:
+        env.close()
+    stiffness, gravity = float(prm.bending_stiffness), float(prm.gravity)
+    load = r_ref * float(prm.critical_load)
+    if lengths is None:
+        lengths = [l0 * math.sqrt(r / r_ref) for r in FIXED_LENGTH_LOAD_RATIOS]
+    lengths = [float(v) for v in lengths]
+    if not lengths:
+        raise ValueError("lengths must not be empty")
+    ratios = []
+    for ell in lengths:
+        r = r_ref * (ell / l0) ** 2
+        if not (1.0 < r <= 25.0) or not (0.0 < ell < depth):
+            raise ValueError(
+                f"lengths must give P/Pcr in (1, 25] and lie above the ground, l < H = {depth:.6g} m "
+                f"(l in ({l0 * math.sqrt(1.0 / r_ref):.6g}, {min(depth, l0 * math.sqrt(25.0 / r_ref)):.6g}) m "
+                f"for this device); got l = {ell!r} m (P/Pcr = {r:.6g})"
+            )
+        ratios.append(r)
+    kw = {k: v for k, v in env_kwargs.items() if k not in ("ground_depth", "max_clamp_speed")}
+    distances, throws = [], []
+    for ell, r in zip(lengths, ratios):
+        scale = ell / l0
+        run_kwargs = dict(kw, ground_depth=depth / ell, max_clamp_speed=omega * math.sqrt(scale))
+        best = best_open_loop_throw(
+            env_id, load_ratio=r, seeds=seeds, speeds=speeds, release_steps=release_steps, refine=refine, **run_kwargs
+        )
+        distances.append(best["mean_landing_distance"] * ell)
+        throws.append(
+            {
+                "speed": best["speed"],
+                "release_step": best["release_step"],
+                "landing_distances": best["landing_distances"],
+                "episodes": best["episodes"],
+                "env_kwargs": {key: run_kwargs[key] for key in ("ground_depth", "max_clamp_speed")},
+            }
+        )
+    i = int(np.argmax(distances))
+    return {
+        "env_id": env_id,
+        "reference_length": l0,
+        "reference_load_ratio": r_ref,
+        "bending_stiffness": stiffness,
+        "tip_load": load,
+        "ground_depth": depth,
+        "max_clamp_speed": omega,
+        "gravity": gravity,
+        "seeds": seeds,
+        "lengths": lengths,
+        "load_ratios": ratios,
+        "distances": distances,
+        "distances_over_reference": [d / l0 for d in distances],
+        "throws": throws,
+        "best_length": lengths[i],
+        "best_load_ratio": ratios[i],
+        "best_distance": distances[i],
+        "best_distance_over_reference": distances[i] / l0,
     }
 
 

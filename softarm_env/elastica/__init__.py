@@ -37,6 +37,7 @@ from .sleeve import (  # noqa: E501
     transition_load,
     transition_loads,
 )
+from .throw import ThrowOptimum, ThrowPrediction, optimal_throw_length, predicted_throw
 
 __all__ = [
     "BranchState",
@@ -46,6 +47,8 @@ __all__ = [
     "ReachExtrema",
     "ReachingArm",
     "ReleaseResult",
+    "ThrowOptimum",
+    "ThrowPrediction",
     "Trajectory",
     "compass_trajectory",
     "configurational_force",
@@ -54,8 +57,10 @@ __all__ = [
     "equilibria",
     "lowest_ejecting_load",
     "optimal_arm",
+    "optimal_throw_length",
     "phi_max",
     "phi_snap",
+    "predicted_throw",
     "radial_reach",
     "reach_extrema",
     "reaching_arm",
