@@ -195,3 +195,99 @@ def test_tiny_local_sweep_and_its_summary(tmp_path):
     assert grouped["env_id"] == "SoftArmCatapult-v0" and len(grouped["seeds"]) == 2
     assert "| SoftArmCatapult-v0 ppo | mean_landing_distance |" in (folder / "summary.md").read_text()
     assert (folder / "curves.png").stat().st_size > 0
+
+
+def test_learner_study_spec_resolves_each_learner(tmp_path):
+    pytest.importorskip("ray")
+    from training.common import parse_key_values
+    from training.sweep import ROOT, load_spec, param_space, train_argv
+    from training.train import build_parser
+
+    spec = {
+        "env": "SoftArmCatapult-v1",
+        "metric": "mean_landing_distance",
+        "mode": "max",
+        "train": {"max_minutes": 10, "eval_freq": 20000},
+        "learners": {
+            "sac_every_8": {"algo": "sac", "hyperparams": {"train_freq": 8}},
+            "ppo_8_envs": {"algo": "ppo", "train": {"n_envs": 8, "vec_env": "dummy"}, "hyperparams": {"n_steps": 256}},
+            "sac_warm": {"algo": "sac", "train": {"warm_start": "training/models/SoftArmCatapult-v0"}},
+        },
+        "space": {"seed": {"grid": [0, 1]}, "hyperparams": {"gamma": 0.99}},
+    }
+    path = tmp_path / "study.yml"
+    path.write_text(yaml.safe_dump(spec))
+    loaded = load_spec(path)
+    space = param_space(loaded)
+    assert sorted(space["learner"]["grid_search"]) == ["ppo_8_envs", "sac_every_8", "sac_warm"]  # all, by default
+    base = {**space, "seed": 0}
+    ppo = build_parser().parse_args(train_argv({**base, "learner": "ppo_8_envs"}, "/tmp/x"))
+    assert (ppo.algo, ppo.n_envs, ppo.vec_env, ppo.max_minutes, ppo.eval_freq) == ("ppo", 8, "dummy", 10.0, 20000)
+    assert parse_key_values(ppo.hyperparams, "h") == {"n_steps": 256, "gamma": 0.99}  # the space's on top
+    sac = build_parser().parse_args(train_argv({**base, "learner": "sac_every_8"}, "/tmp/x"))
+    assert (sac.algo, sac.n_envs) == ("sac", None)
+    assert parse_key_values(sac.hyperparams, "h") == {"train_freq": 8, "gamma": 0.99}
+    warm = build_parser().parse_args(train_argv({**base, "learner": "sac_warm"}, "/tmp/x"))
+    assert warm.warm_start == str(ROOT / "training/models/SoftArmCatapult-v0")
+    for bad, match in (
+        ({"learners": {"x": {"algo": "dqn"}}}, "needs an algo"),
+        ({"learners": {"x": {"algo": "sac", "lr": 1}}}, "unknown keys"),
+        ({"space": {"learner": {"grid": ["nope"]}}}, "unknown learners"),
+    ):
+        path.write_text(yaml.safe_dump({**spec, **bad}))
+        with pytest.raises(ValueError, match=match):
+            load_spec(path)
+
+
+@pytest.mark.slow
+def test_killed_sweep_restores_its_unfinished_trial_from_the_last_checkpoint(tmp_path):
+    """A sweep killed (SIGKILL, driver and Ray) after its trial's first periodic checkpoint: running
+    the same command again continues that trial from the checkpoint to its budget."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    pytest.importorskip("ray")
+    root = Path(__file__).resolve().parents[1]
+    spec = {
+        **TINY_SWEEP,
+        "name": "killed",
+        "algo": "sac",
+        "timesteps": 3000,
+        "train": {"eval_freq": 500, "eval_episodes": 1, "checkpoint_every": 500},
+        "space": {
+            "seed": 0,
+            "env_kwargs": {"max_episode_steps": 50},
+            "hyperparams": {"learning_starts": 100, "train_freq": 8, "policy_kwargs": {"net_arch": [16, 16]}},
+        },
+    }
+    spec_path = tmp_path / "killed.yml"
+    spec_path.write_text(yaml.safe_dump(spec))
+    cmd = [
+        sys.executable,
+        str(root / "training" / "sweep.py"),
+        str(spec_path),
+        "--storage",
+        str(tmp_path),
+        "--num-cpus",
+        "1",
+    ]
+    env = dict(os.environ, PYTHONPATH=str(root))
+    proc = subprocess.Popen(
+        cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    deadline = time.monotonic() + 300
+    while not list(tmp_path.glob("killed/*/checkpoint_*/checkpoints/*/manifest.json")):
+        assert proc.poll() is None and time.monotonic() < deadline, "no trial checkpoint"
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    subprocess.run(["ray", "stop", "--force"], capture_output=True)  # whatever Ray left running
+    assert not list(tmp_path.glob("killed/*/checkpoint_*/eval.json"))
+    again = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr[-3000:]
+    (final,) = [c for c in tmp_path.glob("killed/*/checkpoint_*") if (c / "eval.json").is_file()]
+    config = yaml.safe_load((final / "config.yml").read_text())
+    assert config["trained_timesteps"] == 3000 and config["resumed_from"], config

@@ -14,6 +14,12 @@ A sweep YAML (``training/sweeps/*.yml``) names the task (``env``, ``algo``, opti
 ``{randint: [lo, hi]}`` (Ray Tune's search spaces; Optuna takes every kind but ``grid``);
 ``bootstrap_reps`` sets the replications of the summary's confidence intervals.
 
+A learner study compares algorithms and their settings on one task: ``learners`` maps a name to
+``{algo, hyperparams, train}`` (each trial's algo, its hyperparameter overrides and its train.py
+options, e.g. ``n_envs``, ``vec_env``, ``max_minutes``, ``warm_start``), in place of ``algo``, and
+the space's ``learner`` (default: a grid over all of them) picks one per trial. With
+``train: {max_minutes: M}`` every learner gets the same wall-clock budget.
+
 Each trial calls ``training.train.train`` in its Ray worker (one CPU per trial by default), then
 evaluates the final model with ``training.evaluate`` on held-out seeds and reports the run folder
 with its ``eval.json`` as the trial's checkpoint. Everything lands in one sweep folder,
@@ -77,23 +83,48 @@ def load_spec(path, **overrides) -> dict:
     spec.setdefault("space", {})
     spec.setdefault("bootstrap_reps", REPS)
     spec.update({k: v for k, v in overrides.items() if v is not None})
-    for key in ("env", "algo", "metric", "mode"):
+    learners = spec.get("learners")
+    for key in ("env", "metric", "mode") + (() if learners else ("algo",)):
         if key not in spec:
             raise ValueError(f"sweep {path}: {key!r} is missing")
+    if learners:
+        _check_learners(path, learners, spec["space"])
     if spec["search"] not in SEARCHES:
         raise ValueError(f"sweep {path}: search must be one of {SEARCHES}, got {spec['search']!r}")
-    unknown = set(spec["space"]) - {"seed", "env_kwargs", "hyperparams"}
+    unknown = set(spec["space"]) - {"seed", "env_kwargs", "hyperparams", "learner"}
     if unknown:
-        raise ValueError(f"sweep {path}: space keys must be seed, env_kwargs, hyperparams; got {sorted(unknown)}")
+        raise ValueError(
+            f"sweep {path}: space keys must be seed, env_kwargs, hyperparams, learner; got {sorted(unknown)}"
+        )
     return spec
+
+
+def _check_learners(path, learners, space):
+    from training.common import ALGOS
+
+    if not isinstance(learners, dict):
+        raise ValueError(f"sweep {path}: learners must map names to {{algo, hyperparams, train}}")
+    for name, learner in learners.items():
+        if not isinstance(learner, dict) or learner.get("algo") not in ALGOS:
+            raise ValueError(f"sweep {path}: learner {name!r} needs an algo in {ALGOS}, got {learner!r}")
+        extra = set(learner) - {"algo", "hyperparams", "train"}
+        if extra:
+            raise ValueError(f"sweep {path}: learner {name!r}: unknown keys {sorted(extra)}")
+    picked = space.setdefault("learner", {"grid": list(learners)})
+    names = next(iter(picked.values())) if isinstance(picked, dict) else [picked]
+    missing = set(names) - set(learners)
+    if missing:
+        raise ValueError(f"sweep {path}: space.learner names unknown learners {sorted(missing)}")
 
 
 def param_space(spec) -> dict:
     """The trial config of every trial: the task, the train and evaluation options, the searched space."""
     space = spec["space"]
+    learners = spec.get("learners")
     return {
         "env": spec["env"],
-        "algo": spec["algo"],
+        "algo": spec.get("algo"),
+        **({"learner": search_space(space["learner"]), "learners": learners} if learners else {}),
         "timesteps": spec.get("timesteps"),
         "train": dict(spec["train"]),
         "evaluation": dict(spec["evaluation"]),
@@ -108,13 +139,30 @@ def _key_values(d):
     return [f"{k}={json.dumps(v)}" for k, v in d.items()]
 
 
+def resolved_learner(config):
+    """(algo, train options, hyperparameters) of a trial: the sweep's, with its learner's on top."""
+    train, hyperparams = dict(config.get("train") or {}), dict(config.get("hyperparams") or {})
+    if config.get("learner") is None:
+        return config["algo"], train, hyperparams
+    learner = config["learners"][config["learner"]]
+    return (
+        learner["algo"],
+        {**train, **(learner.get("train") or {})},
+        {**(learner.get("hyperparams") or {}), **hyperparams},
+    )
+
+
 def train_argv(config, log_folder) -> list:
     """The train.py command line of a trial config."""
+    algo, train, hyperparams = resolved_learner(config)
+    if train.get("warm_start"):  # a relative path is the repository's (trials run elsewhere)
+        source = Path(train["warm_start"])
+        train["warm_start"] = str(source if source.is_absolute() else ROOT / source)
     argv = [
         "--env",
         config["env"],
         "--algo",
-        config["algo"],
+        algo,
         "--seed",
         str(int(config["seed"])),
         "--log-folder",
@@ -123,12 +171,12 @@ def train_argv(config, log_folder) -> list:
     ]
     if config.get("timesteps") is not None:
         argv += ["--timesteps", str(int(config["timesteps"]))]
-    for key, value in (config.get("train") or {}).items():
+    for key, value in train.items():
         argv += [f"--{key.replace('_', '-')}", str(value)]
     if config.get("env_kwargs"):
         argv += ["--env-kwargs", *_key_values(config["env_kwargs"])]
-    if config.get("hyperparams"):
-        argv += ["--hyperparams", *_key_values(config["hyperparams"])]
+    if hyperparams:
+        argv += ["--hyperparams", *_key_values(hyperparams)]
     return argv
 
 
@@ -159,7 +207,12 @@ def evaluate_argv(config, run) -> list:
 
 
 def run_trial(config):
-    """Ray Tune trainable: train, evaluate, report the evaluation metrics with the run folder as checkpoint."""
+    """Ray Tune trainable: train, evaluate, report the evaluation metrics with the run folder as checkpoint.
+
+    The run folder is also reported at each of train.py's periodic checkpoints, so that a trial
+    cut short (a pre-empted node, a killed sweep) continues from its last one when the sweep is
+    restored (``Tuner.restore``: ``tune.get_checkpoint()`` then holds the run folder, which
+    ``train.py --resume`` takes up)."""
     from ray import tune
 
     from training.aggregate import seed_metrics
@@ -171,11 +224,30 @@ def run_trial(config):
         argv = train_argv(config, work)
         args = build_parser().parse_args(argv)
         args.command = " ".join(["training/train.py", *argv])
-        run = train(args)
+        restored = tune.get_checkpoint()
+        if restored is not None:
+            run = work / "run"
+            with restored.as_directory() as folder:
+                shutil.copytree(folder, run)
+            args.resume = str(run)
+
+        def report_checkpoint(checkpoint):
+            run_folder = checkpoint.parents[1]
+            tune.report(
+                {"trained_timesteps": int(checkpoint.name), "training": True},
+                checkpoint=tune.Checkpoint.from_directory(str(run_folder)),
+            )
+
+        run = train(args, on_checkpoint=report_checkpoint)
         evaluate_main(evaluate_argv(config, run))
         ev = json.loads((run / "eval.json").read_text())
         cfg = load_yaml(run / "config.yml")
-        metrics = {**seed_metrics(ev), "trained_timesteps": cfg["trained_timesteps"], "wall_time_s": cfg["wall_time_s"]}
+        metrics = {
+            **seed_metrics(ev),
+            "trained_timesteps": cfg["trained_timesteps"],
+            "wall_time_s": cfg["wall_time_s"],
+            "training": False,
+        }
         tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(str(run)))
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -279,7 +351,12 @@ def run_sweep(spec, storage=DEFAULT_STORAGE, address=None, num_cpus=None, max_co
                     max_concurrent_trials=max_concurrent,
                 ),
                 run_config=tune.RunConfig(
-                    name=spec["name"], storage_path=str(storage), callbacks=[callback], verbose=0
+                    name=spec["name"],
+                    storage_path=str(storage),
+                    callbacks=[callback],
+                    verbose=0,
+                    # the newest two: the final one holds eval.json, the periodic ones a resumable run
+                    checkpoint_config=tune.CheckpointConfig(num_to_keep=2),
                 ),
             )
         results = tuner.fit()

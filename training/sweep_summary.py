@@ -48,9 +48,12 @@ def group_trials(trials):
     flat = [_flatten(c) for c, _ in trials]
     keys = sorted({k for f in flat for k in f})
     varying = [k for k in keys if k != "seed" and len({json.dumps(f.get(k), sort_keys=True) for f in flat}) > 1]
+    if "learner" in varying:  # a learner study: the learner's name says it all
+        varying = ["learner"] + [k for k in varying if k != "learner" and not k.startswith("learners.")]
     groups = {}
     for f, (config, run) in zip(flat, trials, strict=True):
-        label = ", ".join(f"{k}={f.get(k)}" for k in varying) or f"{config['env']} {config['algo']}"
+        name = config.get("learner") or config["algo"]
+        label = ", ".join(f"{k}={f.get(k)}" for k in varying) or f"{config['env']} {name}"
         groups.setdefault(label, []).append((int(config.get("seed", 0)), run))
     return {label: sorted(members) for label, members in groups.items()}
 
