@@ -55,14 +55,20 @@ def test_learning_curve_band_of_synthetic_runs(tmp_path):
         run = tmp_path / f"run{i}"
         run.mkdir()
         t = 1000 * np.arange(1, n + 1)
-        np.savez(
-            run / "evaluations.npz", timesteps=t, results=np.stack([t / 1000 + i - 0.5, t / 1000 + i + 0.5], axis=1)
-        )
+        wall = 60.0 * (i + 1) * np.arange(1, n + 1)  # run i makes 1000 steps in (i + 1) min
+        results = np.stack([t / 1000 + i - 0.5, t / 1000 + i + 0.5], axis=1)
+        np.savez(run / "evaluations.npz", timesteps=t, results=results, wall_time_s=wall)
         runs.append(run)
     t, curves = eval_curves(runs)
     assert t.tolist() == [1000, 2000, 3000]
     np.testing.assert_allclose(curves, [[1, 2, 3], [2, 3, 4], [3, 4, 5]])
-    out = plot_seed_bands({"synthetic": runs}, tmp_path / "curves.png", reps=200)
+    # against wall time: the span all runs cover (1 to 4 min), each run's return at that time
+    w, by_time = eval_curves(runs, x="wall_time_s")
+    assert w[0] == pytest.approx(180.0) and w[-1] == pytest.approx(240.0)
+    np.testing.assert_allclose(by_time[:, -1], [4.0, 2.0 + 1.0, 4.0 / 3.0 + 2.0])
+    with pytest.raises(ValueError, match="x must be"):
+        eval_curves(runs, x="episodes")
+    out = plot_seed_bands({"synthetic": runs}, tmp_path / "curves.png", reps=200, xs=("timesteps", "wall_time_s"))
     assert out.stat().st_size > 0
 
 

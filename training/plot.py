@@ -120,17 +120,30 @@ def _save(fig, out):
     return out
 
 
-def eval_curves(runs):
-    """(timesteps, returns (runs, points)): the EvalCallback mean return of each run, on the
-    evaluation steps of the shortest run (the others interpolated onto them)."""
+X_AXES = {"timesteps": "env steps", "wall_time_s": "wall time [min]"}
+
+
+def eval_curves(runs, x="timesteps"):
+    """(x values, returns (runs, points)): the EvalCallback mean return of each run against ``x``,
+    env steps (on the evaluation steps of the shortest run) or the run's wall time in s (on 40
+    points over the span every run covers); the other runs are interpolated onto them."""
     logs = [np.load(Path(run) / "evaluations.npz") for run in runs]
-    t = min((d["timesteps"] for d in logs), key=len)
-    return t, np.array([np.interp(t, d["timesteps"], d["results"].mean(axis=1)) for d in logs])
+    if x == "timesteps":
+        t = min((d["timesteps"] for d in logs), key=len)
+    elif x == "wall_time_s":
+        missing = [str(run) for run, d in zip(runs, logs) if "wall_time_s" not in d]
+        if missing:
+            raise ValueError(f"no wall_time_s in the evaluations.npz of {missing} (logged by train.py's evaluations)")
+        t = np.linspace(max(d[x][0] for d in logs), min(d[x][-1] for d in logs), 40)
+    else:
+        raise ValueError(f"x must be one of {tuple(X_AXES)}, got {x!r}")
+    return t, np.array([np.interp(t, d[x], d["results"].mean(axis=1)) for d in logs])
 
 
-def plot_seed_bands(groups, out, reps=2_000, title=None):
+def plot_seed_bands(groups, out, reps=2_000, title=None, xs=("timesteps",)):
     """One curve per group ({label: [run folders, one per seed]}): the IQM across seeds of the
-    evaluation return with its 95 % CI shaded; written to the PNG ``out``, returns the path."""
+    evaluation return with its 95 % CI shaded, one panel per x axis of ``xs`` (``X_AXES``: env
+    steps, wall-clock time); written to the PNG ``out``, returns the path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -138,18 +151,20 @@ def plot_seed_bands(groups, out, reps=2_000, title=None):
 
     from training.aggregate import iqm_curve
 
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    for i, (label, runs) in enumerate(groups.items()):
-        t, curves = eval_curves(runs)
-        iqm, ci = iqm_curve(curves, reps=reps)
-        ax.plot(t, iqm, color=f"C{i}", label=f"{label} ({len(runs)} seeds)")
-        ax.fill_between(t, ci[0], ci[1], color=f"C{i}", alpha=0.25, linewidth=0)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("evaluation return: IQM over seeds, 95 % CI")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    fig, axes = plt.subplots(1, len(xs), figsize=(7 * len(xs), 4.2), squeeze=False)
+    for ax, x in zip(axes[0], xs):
+        for i, (label, runs) in enumerate(groups.items()):
+            t, curves = eval_curves(runs, x)
+            iqm, ci = iqm_curve(curves, reps=reps)
+            t = t / 60.0 if x == "wall_time_s" else t
+            ax.plot(t, iqm, color=f"C{i}", label=f"{label} ({len(runs)} seeds)")
+            ax.fill_between(t, ci[0], ci[1], color=f"C{i}", alpha=0.25, linewidth=0)
+        ax.set_xlabel(X_AXES[x])
+        ax.set_ylabel("evaluation return: IQM over seeds, 95 % CI")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     if title:
-        ax.set_title(title)
+        fig.suptitle(title)
     return _save(fig, out)
 
 
@@ -160,9 +175,12 @@ def main(argv=None) -> int:
     p.add_argument("--window", type=int, default=50, help="moving-average window [episodes]")
     p.add_argument("--title", default=None)
     p.add_argument("--band", action="store_true", help="the runs are seeds of one configuration: IQM and 95 %% CI band")
+    p.add_argument(
+        "--x", nargs="+", choices=tuple(X_AXES), default=["timesteps"], help="with --band: the x axes, one panel each"
+    )
     args = p.parse_args(argv)
     if args.band:
-        print(plot_seed_bands({Path(args.runs[0]).parent.name: args.runs}, args.out, title=args.title))
+        print(plot_seed_bands({Path(args.runs[0]).parent.name: args.runs}, args.out, title=args.title, xs=args.x))
     else:
         print(plot_runs(args.runs, args.out, args.window, args.title))
     return 0
