@@ -5,7 +5,8 @@ speed limit omega [rad/s]), a tip load P = m g [N] released at will, and the gro
 H [m] below the clamp; x horizontal (the throw goes to +x), y up, origin at the clamp. B, P,
 omega, H and g are fixed; the length l sets the load ratio P/Pcr = 4 P l^2 / (pi^2 B) (eq. 3.5).
 
-**The model** (a bound of the undamped massless-rod throw, assumptions numbered):
+**The model** (the undamped massless-rod throw, assumptions numbered; it is an upper bound for a
+clamp that stops at the snap):
 
 1. The clamp winds the rod up quasi-statically along its stable branch to the snap angle
    alpha_s (thesis ch. 4); the configuration at the verge of the snap, the fold, is the
@@ -13,7 +14,8 @@ omega, H and g are fixed; the length l sets the load ratio P/Pcr = 4 P l^2 / (pi
    energy V_f = bending energy + P y_f (eq. 2.7 without the rod weight, eq. 5.13) and its tip at
    q_f. The snap-back then releases E_R = V_f - V_d (eq. 5.16) towards the destination d.
 2. The motor carries that configuration round at its speed limit: the tip mass enters the snap
-   with the kinetic energy m (omega |q_f|)^2 / 2. After the snap the motor does no more work.
+   with the kinetic energy m (omega |q_f|)^2 / 2. After the snap the motor does no more work
+   (a motor that keeps turning does: see below).
 3. The rod is massless and undamped (the mass carries all the inertia; thesis ch. 6.1), so the
    mechanical energy E = V_f + m (omega |q_f|)^2 / 2 is conserved up to the release. At a
    release point q, |q| <= l, the rod's bending energy is >= 0, hence
@@ -48,9 +50,13 @@ store more but fold below the clamp and leave less drop to the ground: R(l) has 
 
 Units: SI (m, N, N m^2, rad/s, m/s^2). The result depends on the device only through the load
 length l_P = sqrt(B / P), the ground depth H / l_P and omega^2 l_P / g (the tests check it).
-What the bound leaves out, and the MuJoCo throws contain, is measured in docs/validation.md: the
-rod's own kinetic energy, the damping, the motor's work after the snap, the bending energy left at
-the release and its timing.
+
+What the model leaves out, and the MuJoCo throws contain, is measured in docs/validation.md: the
+motor's work after the snap (a clamp that keeps turning at its limit through the whip adds about
+half of P l), the damping (it grows with the load ratio), the rod's own kinetic energy, the
+bending energy left at the release, and the release timing (the best throws last 2-3 control
+steps). The energy at the snap itself, V_f plus the tip's kinetic energy, is what the MuJoCo
+rod carries there to within 1 %.
 """
 
 from __future__ import annotations
@@ -148,6 +154,7 @@ def _length_bounds(B, P, H):
 def _best_release(ell, e, H):
     """phi in [0, pi/2] maximising l sin phi + 2 sqrt((e + l cos phi)(e + H)): the roots of the cubic
     l c^3 + (2 e + H) c^2 - (e + H) = 0 in [0, 1] (c = cos phi) and the two ends."""
+
     def reach(c):
         return ell * math.sqrt(max(1.0 - c * c, 0.0)) + 2.0 * math.sqrt(max(e + ell * c, 0.0) * (e + H))
 

@@ -7,6 +7,9 @@ Writes into ``out_dir``:
 * ``fig13_3_release_map.png`` — injection/ejection map: p_tr(alpha) with simulated releases at
   0.5 and 1.5 p_tr and (full run) the simulated transition loads of the sleeves
   (``experiments.simulated_transition_load``);
+* ``throw_length.png`` — the best arm length to throw with: the elastica prediction against the
+  simulated best open-loop throws of one device, and SoftArmCatapult-v1 per load
+  (``softarm_env.figures.throw``);
 * ``errors.csv`` and ``errors.md`` — every compared quantity, its error and tolerance.
 
 ``run_verify(out_dir, fast)`` returns a dict with the rows of the error table and the figure paths.
@@ -36,6 +39,7 @@ from ..experiments import (  # noqa: E402
     static_equilibrium,
 )
 from ..models import ArmParams  # noqa: E402
+from .throw import write_throw_length_figure  # noqa: E402
 
 __all__ = ["run_verify"]
 
@@ -290,6 +294,9 @@ def run_verify(out_dir, fast: bool = False) -> dict:
     fig.savefig(out / "fig13_3_release_map.png", dpi=120)
     plt.close(fig)
     figures.append("fig13_3_release_map.png")
+    # The best arm length to throw with: the elastica prediction, the recorded MuJoCo curve and the
+    # SoftArmCatapult-v1 results per load (``figures.throw``).
+    figures.append(pathlib.Path(write_throw_length_figure(out)["figure"]).name)
     bar.close()
 
     with open(out / "errors.csv", "w", newline="") as fh:
