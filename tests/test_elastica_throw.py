@@ -163,6 +163,18 @@ def test_limits():
     deep = predicted_throw(L0, B, P, 1e4, OMEGA, G)
     assert deep.release_polar_angle < 0.05
     assert deep.distance == pytest.approx(2.0 * math.sqrt((deep.energy_head + L0) * (deep.energy_head + 1e4)), rel=1e-4)
+    # A heavy load folds so low that the energy head is negative: the points above y = e are out of
+    # reach, and the best release is still the best reachable point of a dense scan.
+    ell = 0.5 * math.pi * math.sqrt(B / P * 100.0)
+    heavy = predicted_throw(ell, B, P, 3.0 * ell, 0.0, G)
+    assert heavy.energy_head < 0.0
+    phi = np.linspace(0.0, 0.5 * math.pi, 200001)
+    kinetic = heavy.energy_head + ell * np.cos(phi)
+    scan = np.where(
+        kinetic >= 0.0, ell * np.sin(phi) + 2.0 * np.sqrt(np.abs(kinetic) * (heavy.energy_head + 3 * ell)), -1
+    )
+    assert heavy.distance == pytest.approx(scan.max(), rel=1e-9)
+    assert heavy.release_point[1] <= heavy.energy_head
     # The motor only adds energy: a faster one throws farther.
     d = [predicted_throw(L0, B, P, H, w, G).distance for w in (0.0, 1.0, 2.0, 4.0)]
     assert all(np.diff(d) > 0)

@@ -153,14 +153,16 @@ def _length_bounds(B, P, H):
 
 def _best_release(ell, e, H):
     """phi in [0, pi/2] maximising l sin phi + 2 sqrt((e + l cos phi)(e + H)): the roots of the cubic
-    l c^3 + (2 e + H) c^2 - (e + H) = 0 in [0, 1] (c = cos phi) and the two ends."""
+    l c^3 + (2 e + H) c^2 - (e + H) = 0 in [c_min, 1] (c = cos phi) and the two ends. With e < 0
+    the points above y = e (c < c_min = -e / l) are out of the mass' reach."""
 
     def reach(c):
         return ell * math.sqrt(max(1.0 - c * c, 0.0)) + 2.0 * math.sqrt(max(e + ell * c, 0.0) * (e + H))
 
-    candidates = [0.0, 1.0]
+    c_min = max(0.0, -e / ell)
+    candidates = [c_min, 1.0]
     for root in np.roots([ell, 2.0 * e + H, 0.0, -(e + H)]):
-        if abs(root.imag) < 1e-12 and 0.0 <= root.real <= 1.0:
+        if abs(root.imag) < 1e-12 and c_min <= root.real <= 1.0:
             candidates.append(float(root.real))
     c = max(candidates, key=reach)
     return math.acos(c), reach(c)
