@@ -136,7 +136,8 @@ def test_reach_proximity_and_settle_terms():
 
 
 def test_mixed_reach_agent_is_evaluated_in_both_modes():
-    from softarm_env.demo import Agent, evaluation_modes
+    from softarm_env.agent import Agent
+    from softarm_env.evaluation import evaluation_modes
 
     mixed = Agent("SoftArmReach-v0", "sac", {"target_mode": "mixed", "n_elements": 8}, None, None, None)
     assert evaluation_modes(mixed) == [

@@ -27,7 +27,10 @@ def test_package_import_is_cheap():
 
 
 def test_stable_baselines3_is_imported_only_with_softarm_env_sb3():
-    loaded = _modules_after_import("softarm_env.demo, softarm_env.video, softarm_env._vector_worker, softarm_env.envs")
+    loaded = _modules_after_import(
+        "softarm_env.demo, softarm_env.agent, softarm_env.evaluation, softarm_env.video, softarm_env._vector_worker, "
+        "softarm_env.envs"
+    )
     assert not {"stable_baselines3", "torch"} & loaded
 
 

@@ -64,7 +64,7 @@ def _train(tmp_path, algo, env_id, n_envs=1):
 
 
 def _check_run(run, algo, env_id):
-    from softarm_env.demo import load_agent
+    from softarm_env.agent import load_agent
 
     for name in ("config.yml", "model.zip", "vecnormalize.pkl", "evaluations.npz", "progress.csv"):
         assert (run / name).is_file(), name
@@ -139,7 +139,7 @@ def test_evaluate_env_kwargs_override_reaches_agent_and_baselines(tmp_path):
     import gymnasium as gym
 
     from softarm_env.baselines import ElasticaCatapultPolicy, evaluate
-    from softarm_env.demo import MODELS_DIR
+    from softarm_env.agent import MODELS_DIR
     from training.evaluate import main as evaluate_main
 
     model = MODELS_DIR / "SoftArmCatapult-v0"
@@ -212,7 +212,7 @@ def test_open_loop_baseline_on_the_evaluation_episodes():
     import gymnasium as gym
 
     from softarm_env.baselines import open_loop_throw
-    from softarm_env.demo import MODELS_DIR, load_agent
+    from softarm_env.agent import MODELS_DIR, load_agent
     from training.evaluate import open_loop_metrics
 
     model = MODELS_DIR / "SoftArmCatapult-v0"
@@ -240,7 +240,7 @@ def test_evaluate_per_load_with_a_reused_open_loop_table(tmp_path, monkeypatch):
     import json
 
     import softarm_env.baselines as baselines
-    from softarm_env.demo import MODELS_DIR
+    from softarm_env.agent import MODELS_DIR
     from training.aggregate import seed_metrics
     from training.evaluate import main as evaluate_main
 
@@ -317,7 +317,7 @@ def test_ship_seeds_ships_the_median_with_every_seed_and_the_aggregate(tmp_path)
 
     import yaml
 
-    from softarm_env.demo import MODELS_DIR
+    from softarm_env.agent import MODELS_DIR
     from training.ship_seeds import main as ship_main
 
     model = MODELS_DIR / "SoftArmCatapult-v0"

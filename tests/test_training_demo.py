@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import softarm_env  # noqa: F401
-from softarm_env.demo import _snap_from_energy, simulated_potential_energy
+from softarm_env.figures.snap_energy import _snap_from_energy, simulated_potential_energy
 from softarm_env.envs import ENV_IDS
 
 
@@ -95,7 +95,7 @@ def test_shipped_agents_load_without_warnings(env_id):
     import warnings
 
     pytest.importorskip("stable_baselines3")
-    from softarm_env.demo import MODELS_DIR, load_agent
+    from softarm_env.agent import MODELS_DIR, load_agent
 
     if not (MODELS_DIR / env_id / "model.zip").is_file():
         pytest.skip(f"no shipped agent for {env_id}")
@@ -110,7 +110,8 @@ def test_shipped_agents_load_without_warnings(env_id):
 def test_reach_v1_agents_are_scored_on_both_target_kinds():
     """SoftArmReach-v1 registers target_mode="mixed": an agent trained on it without env kwargs is
     scored on workspace and on optimal-mode targets, as one trained on -v0 with "mixed"."""
-    from softarm_env.demo import Agent, evaluation_modes
+    from softarm_env.agent import Agent
+    from softarm_env.evaluation import evaluation_modes
 
     modes = evaluation_modes(Agent("SoftArmReach-v1", "sac", {"shaping_gamma": 0.99}, None, None, None))
     assert [(name, kw["target_mode"]) for name, kw in modes] == [("workspace", "workspace"), ("optimal", "optimal")]

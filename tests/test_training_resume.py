@@ -79,7 +79,7 @@ def test_killed_run_resumes_to_its_budget_and_corrupt_checkpoint_is_reported(tmp
     good = subprocess.run(_cmd("--resume", str(run)), cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=240)
     assert good.returncode == 0, good.stderr[-3000:]
 
-    from softarm_env.demo import load_agent
+    from softarm_env.agent import load_agent
     from training.common import load_yaml
 
     config = load_yaml(run / "config.yml")

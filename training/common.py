@@ -1,7 +1,7 @@
 """Shared helpers of the training scripts: env ids, the run-folder layout, YAML config I/O.
 
 A *run folder* (written by ``train.py``, read by ``evaluate.py``, ``plot.py`` and
-``softarm_env.demo``) holds:
+``softarm_env.agent``) holds:
 
 * ``config.yml``       the resolved command line, hyperparameters and env kwargs, library versions;
 * ``model.zip``        the final model (``best_model.zip``: the best EvalCallback checkpoint);

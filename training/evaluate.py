@@ -35,7 +35,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without install
 
 import softarm_env  # noqa: E402,F401  (headless GL backend before mujoco is imported)
-from softarm_env.demo import evaluate_agent, load_agent, record_agent  # noqa: E402
+from softarm_env.agent import load_agent, record_agent  # noqa: E402
+from softarm_env.evaluation import evaluate_agent  # noqa: E402
 from training.common import parse_key_values  # noqa: E402
 
 DEFAULT_SEED = 1_000_000

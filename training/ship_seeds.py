@@ -92,7 +92,7 @@ def main(argv=None) -> int:
     for name in SHIPPED_FILES:
         if (chosen / name).is_file():
             shutil.copy2(chosen / name, args.out / name)
-    from softarm_env.demo import load_agent, record_agent
+    from softarm_env.agent import load_agent, record_agent
 
     shipped = json.loads(evals[chosen].read_text())
     n, _, _ = record_agent(load_agent(args.out), args.out / "eval.mp4", seed=shipped["seed"])

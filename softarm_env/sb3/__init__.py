@@ -5,7 +5,7 @@ Imported only on request, so that ``softarm_env`` and its envs work without SB3 
 * :class:`BatchedSubprocVecEnv` (``softarm_env.sb3.vector``): an SB3 ``VecEnv`` whose worker
   processes each step a block of envs per message;
 * :func:`load_model` and :func:`load_normalizer` (``softarm_env.sb3.agents``): a trained model and
-  its observation normaliser, as ``softarm_env.demo.load_agent`` reads them.
+  its observation normaliser, as ``softarm_env.agent.load_agent`` reads them.
 """
 
 try:
