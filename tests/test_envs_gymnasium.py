@@ -434,7 +434,8 @@ def test_v1_kwargs_are_the_v1_task_with_synchronous_observations(env_id):
         env.close()
     # The registered -v1 id is this task on the v1 physics.
     registered = gym.spec(f"{family}-v1").kwargs
-    assert {k: registered[k] for k in v1} == v1
+    # (its ranges registered as lists, JSON's type, so that the spec survives its JSON round trip)
+    assert {k: registered[k] for k in v1} == {k: list(v) if isinstance(v, tuple) else v for k, v in v1.items()}
     assert set(registered) - set(v1) <= PHYSICS_KEYS
 
 

@@ -57,6 +57,7 @@ V1_KWARGS = {
 }
 
 #: id -> (entry point, max_episode_steps, kwargs). The time limits are the documented episode ends.
+#: The kwargs are registered with their tuples as lists (``_json_kwargs``).
 ENV_SPECS = {
     "SoftArmReach-v0": (_REACH, 200, {}),
     "SoftArmCatapult-v0": (_CATAPULT, 300, {}),
@@ -74,4 +75,15 @@ def register_envs() -> None:
 
     for env_id, (entry_point, steps, kwargs) in ENV_SPECS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry_point, max_episode_steps=steps, kwargs=dict(kwargs))
+            register(id=env_id, entry_point=entry_point, max_episode_steps=steps, kwargs=_json_kwargs(kwargs))
+
+
+def _json_kwargs(kwargs):
+    """The keyword arguments with JSON's types: tuples (the ranges) as lists.
+
+    ``EnvSpec.to_json`` writes a tuple as a JSON array, which ``EnvSpec.from_json`` reads back as a
+    list; registered as lists, the ranges come back as they went in, so that the spec survives its
+    round trip (tools that cache or compare specs see one env). The envs take tuples and lists
+    alike.
+    """
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in kwargs.items()}

@@ -458,11 +458,11 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """Change the tip mass [kg] for the next episode (``ArmModel.set_tip_mass``, no recompilation).
 
         On the frozen rod of the -v0 environments (flex or cable, the transverse-spring sleeve) the
-        model constants of ``mj_setConst`` keep the values of the build-time mass, as when the -v0
-        rollouts were recorded (``keep_constants``).
+        tip-mass arithmetic is the one the -v0 rollouts were recorded with (``legacy``: the model
+        constants of the build-time mass, the inertia rescaled from its current value).
         """
         frozen = self.arm.backend in ("flex", "cable")
-        self.arm.set_tip_mass(mass, keep_constants=frozen)
+        self.arm.set_tip_mass(mass, legacy=frozen)
 
 
 def arm_kwargs(backend, n_elements, sleeve):

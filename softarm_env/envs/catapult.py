@@ -138,8 +138,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
     `reset(options=...)` fixes any of these draws (the others are drawn as above):
     `"clamp_angle"` alpha0 [rad, in [-pi, pi]], `"load_ratio"` P/Pcr (in `load_ratio_range`) and
     `"wind_up_angle"` [rad, in [0, 1.5 alpha_s)], the angle the motor winds the clamp up through
-    (applied whatever `start_wind_up`). With `reset_noise_scale=0` and "load_ratio" given (or a
-    degenerate `load_ratio_range`), the start is the same for every seed.
+    (applied whatever `start_wind_up`). With `reset_noise_scale=0`, "load_ratio" given (or a
+    degenerate `load_ratio_range`) and, where `start_wind_up` > 0, "wind_up_angle", the start is
+    the same for every seed.
 
     ## Episode End
     Termination: the released mass reaches the ground plane (with `fast_flight`, in the step that

@@ -191,8 +191,9 @@ class SoftArmReachEnv(SoftArmEnv):
     target either by `"target_configuration"` (alpha_t, l_t) [rad, m] (the stable elastica tip at
     that clamp angle and length, the sign of alpha_t the side; l_t in `length_range`, 0 < |alpha_t|
     <= min(alpha_s(l_t), pi)) or by `"target_direction"` phi [rad] (the optimal-mode target in
-    direction phi, |phi| in `optimal_phi_range`, the sign the side). With `reset_noise_scale=0` and
-    all of "length" and one target key, the start is the same for every seed.
+    direction phi, |phi| in `optimal_phi_range`, the sign the side). With `reset_noise_scale=0`,
+    "length", one target key ("target_configuration" or "target_direction") and, where
+    `load_length_range` is set (as in -v1), "load_length", the start is the same for every seed.
 
     ## Episode End
     Termination: success (if `terminate_on_success`), or divergence (`info["unstable"]`).
@@ -411,7 +412,8 @@ class SoftArmReachEnv(SoftArmEnv):
         m = self.arm.model
         tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
         self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 3)
-        self._tip_base_damping = m.dof_damping[self._tip_dofs].copy()
+        self._tip_base_damping = m.dof_damping[self._tip_dofs].copy()  # A m of the build-time mass
+        self._rayleigh_mass = self.arm.layout["rayleigh_mass"]  # A [1/s]
         self._tip_base_damping_floats = tuple(self._tip_base_damping.tolist())
         self._dof_damping = m.dof_damping  # one view (an MjModel attribute builds a new array on each access)
         self._tip_mass = tip_mass
@@ -556,8 +558,10 @@ class SoftArmReachEnv(SoftArmEnv):
     def _set_load_length(self, load_length):
         """The load of the episode: l_P = sqrt(B/P) [m], so the tip mass is m = B / (g l_P^2)."""
         mass = self._bending / (self._g * load_length * load_length)
-        # the tip's own damping is mass-proportional (Rayleigh A m), as the arm's
-        self._tip_base_damping = self._tip_base_damping * (mass / self._tip_mass)
+        # The tip's own damping is mass-proportional (Rayleigh A m), as the arm's; computed from the
+        # mass itself, never by rescaling the last episode's value, so that it does not depend on
+        # the episodes before (rounding would accumulate over resets).
+        self._tip_base_damping = np.full(3, self._rayleigh_mass * mass)
         self._tip_base_damping_floats = tuple(self._tip_base_damping.tolist())
         self._load_length = load_length
         self._tip_mass = mass

@@ -36,7 +36,8 @@ API (all SI units, world frame):
 ``set_feed_target(v)``                     outer length [m] or rate [m/s] (slide="feed")
 ``release_tip()`` / ``tip_attached()``     deactivate the tip weld (throws)
 ``set_tip_damping_ratio(zeta)``            tip damper c = 2 zeta sqrt(3 m B / l^3), eq. (12.3)
-``set_tip_mass(mass)``                     change the tip mass in place (no recompilation)
+``set_tip_mass(mass)``                     change the tip mass in place (no recompilation; the
+                                           result depends on the build and ``mass`` only)
 ``tip_position()`` / ``tip_velocity()``    (2,) arrays
 ``rod_end_position()``, ``rod_shape()``    rod end (2,), rod vertices (n, 2)
 ``clamp_angle()`` / ``clamp_velocity()``   alpha [rad], [rad/s]
@@ -260,6 +261,10 @@ class ArmModel:
                 if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE:
                     m.dof_damping[m.jnt_dofadr[j]] += a_ray * m.body_mass[b]
         self._tip_base_damping = a_ray * m.body_mass[self._tip_body]
+        # The tip as built: set_tip_mass scales these, never the current values, so that a reset's
+        # model does not depend on the masses of earlier episodes (no accumulated rounding).
+        self._tip_mass0 = float(m.body_mass[self._tip_body])
+        self._tip_inertia0 = m.body_inertia[self._tip_body].copy()
         self._tip_ratio = params.damping.tip_ratio
         self._update_tip_damper()
         self._ell_for_damper = None
@@ -534,24 +539,32 @@ class ArmModel:
         self.params = self.params.replace(damping=dataclasses.replace(self.params.damping, tip_ratio=float(zeta)))
         self._update_tip_damper(self.outer_length())
 
-    def set_tip_mass(self, mass, *, keep_constants=False):
+    def set_tip_mass(self, mass, *, legacy=False):
         """Change the tip mass [kg] (> 0) in place, without recompiling (domain randomisation).
 
-        Scales the tip body's mass and inertia, and updates everything derived from the mass: the
-        params (load, load ratio, p), the mass-proportional tip damping A m, the tip damper c of
-        eq. (12.3) and the mass used for the configurational force. The servo gains keep the values
-        chosen at build time. The model constants that depend on the masses (``mj_setConst``: the
-        bodies' and dofs' invweight0, which set the constraint softness, and stat.meaninertia) are
-        recomputed, unless ``keep_constants`` (legacy: how the frozen -v0 environments were
-        recorded, with the constants of the build-time mass).
+        Sets the tip body's mass and its inertia I = I_0 m / m_0 (I_0, m_0: as built; the tip is a
+        sphere of fixed radius, so I is proportional to m), and updates everything derived from
+        the mass: the params (load, load ratio, p), the mass-proportional tip damping A m, the tip
+        damper c of eq. (12.3) and the mass used for the configurational force. The servo gains
+        keep the values chosen at build time. The model constants that depend on the masses
+        (``mj_setConst``: the bodies' and dofs' invweight0, which set the constraint softness, and
+        stat.meaninertia) are recomputed. Every value is computed from the build-time model and
+        ``mass`` alone, so the model after a call does not depend on earlier calls.
+
+        ``legacy``: the arithmetic the frozen -v0 environments were recorded with, kept bit for
+        bit: the inertia rescaled from its current value (I *= m / m_old, whose rounding
+        accumulates over calls) and the constants of the build-time mass (no ``mj_setConst``).
         """
         if not (isinstance(mass, (int, float)) and math.isfinite(mass) and mass > 0):
             raise ValueError(f"mass must be a finite number > 0 [kg], got {mass!r}")
         m = self.model
-        old = float(m.body_mass[self._tip_body])
-        m.body_mass[self._tip_body] = float(mass)
-        m.body_inertia[self._tip_body] *= float(mass) / old
-        if not keep_constants:
+        if legacy:
+            old = float(m.body_mass[self._tip_body])
+            m.body_mass[self._tip_body] = float(mass)
+            m.body_inertia[self._tip_body] *= float(mass) / old
+        else:
+            m.body_mass[self._tip_body] = float(mass)
+            m.body_inertia[self._tip_body] = self._tip_inertia0 * (float(mass) / self._tip_mass0)
             mujoco.mj_setConst(m, self.data)
         self.params = self.params.replace(tip_mass=float(mass))
         self._tip_mass = float(mass)
