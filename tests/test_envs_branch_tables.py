@@ -15,6 +15,7 @@ import sys
 import numpy as np
 import pytest
 
+from softarm_env.elastica import table_store
 from softarm_env.elastica.clamp_fast import (
     MAX_LOAD_RATIO,
     primary_tip_or_none,
@@ -198,6 +199,7 @@ def test_branch_surface_error_bound_and_existence():
 
 def test_branch_surface_cache_round_trip(tmp_path, monkeypatch):
     monkeypatch.setenv("SOFTARM_CACHE", str(tmp_path))
+    monkeypatch.setattr(table_store, "SHIPPED_DIR", tmp_path / "no_shipped_tables")  # the cache alone
     built = branch_surface.__wrapped__()  # computed and stored
     assert list(tmp_path.glob("branch_surface_*.npz"))
     loaded = branch_surface.__wrapped__()

@@ -12,6 +12,9 @@ Pure numpy (never imports mujoco or gymnasium), built on the exact fast path of
   over (P/Pcr, alpha) (a few us, error < 2e-5 l), where the load ratio changes within an
   episode (Reach, Sleeve: their -v1 configuration);
 * :class:`EquilibriumLoadTable`: the sleeve's p_eq(alpha) (error < 1e-7);
+* :func:`transition_load_values`: the sleeve's p_tr at given inclinations, stored (shipped for the
+  default range, else cached on disk: :mod:`softarm_env.elastica.table_store`);
+* :func:`shipped_optimal_arms`: the optimal arms of eq. 5.9 that the reaching env tabulates;
 * :class:`SnapAngleTable`: alpha_s(P/Pcr) inside step;
 * :func:`ballistic_landing`: where a released point mass meets the ground.
 """
@@ -31,6 +34,7 @@ from .clamp_fast import (
     stable_branch_state,
     tabulated_snap_angle,
 )
+from .table_store import read_shipped, stored_table
 
 __all__ = [
     "branch_prediction",
@@ -45,6 +49,9 @@ __all__ = [
     "branch_prediction_tabulated",
     "EquilibriumLoadTable",
     "equilibrium_load_table",
+    "transition_load_values",
+    "shipped_optimal_arms",
+    "OPTIMAL_ARM_FIELDS",
 ]
 
 
@@ -344,8 +351,9 @@ class BranchSurface:
     > 1 - FOLD_BAND), which also makes "no branch" (None) the exact path's answer. The error of
     the tabulated tip is below ``ERROR_BOUND`` (in l; the largest error found on random points is
     given in tests/test_envs_branch_tables.py). A query costs a few microseconds instead of the
-    exact solve's tens. Built once per process (:func:`branch_surface`, a vectorised exact call
-    on about 30 000 nodes, cached on disk under ``$SOFTARM_CACHE`` or ``~/.cache/softarm_env``).
+    exact solve's tens. Its values come from one vectorised exact call on about 30 000 nodes
+    (:meth:`compute`, ~0.7 s of one core); they are shipped with the package and loaded once per
+    process by :func:`branch_surface` (:mod:`softarm_env.elastica.table_store`).
     """
 
     ERROR_BOUND = 2e-5
@@ -432,45 +440,38 @@ class BranchSurface:
         return (-x if a < 0.0 else x), y
 
 
-def _surface_cache_path():
-    import hashlib
-    import os
-    import pathlib
-
-    root = os.environ.get("SOFTARM_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "softarm_env"
-    )
+def branch_surface_params():
+    """The parameters the :class:`BranchSurface` tables depend on (the key of their stored copy)."""
     s = BranchSurface
-    key = repr(
-        (s.HIGH_LOW, s.LOW_HIGH, s.FOLD_BAND, s._HIGH_ROWS, s._HIGH_COLS, s._LOW_ROWS, s._LOW_COLS, MAX_LOAD_RATIO)
+    return dict(
+        high_low=s.HIGH_LOW,
+        low_high=s.LOW_HIGH,
+        fold_band=s.FOLD_BAND,
+        high_shape=[s._HIGH_ROWS, s._HIGH_COLS],
+        low_shape=[s._LOW_ROWS, s._LOW_COLS],
+        max_load_ratio=MAX_LOAD_RATIO,
     )
-    return pathlib.Path(root) / f"branch_surface_{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz", key
+
+
+_SURFACE_ARRAYS = ("hx", "hy", "a_s", "lx", "ly")
+
+
+def compute_branch_surface():
+    """The :class:`BranchSurface` tables as float arrays (exact fast path; ~0.7 s of one core)."""
+    return dict(zip(_SURFACE_ARRAYS, (np.asarray(t, float) for t in BranchSurface.compute())))
 
 
 @functools.cache
 def branch_surface():
-    """The process-wide :class:`BranchSurface`: its values from the disk cache, else computed (seconds) and stored."""
-    import os
-
-    path, key = _surface_cache_path()
-    tables = None
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            if str(z["key"]) == key:
-                tables = (z["hx"].tolist(), z["hy"].tolist(), z["a_s"].tolist(), z["lx"].tolist(), z["ly"].tolist())
-    except (OSError, ValueError, KeyError):
-        pass
-    if tables is None:
-        tables = BranchSurface.compute()
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
-            hx, hy, a_s, lx, ly = (np.asarray(t, float) for t in tables)
-            np.savez(tmp, key=np.array(key), hx=hx, hy=hy, a_s=a_s, lx=lx, ly=ly)
-            os.replace(tmp, path)
-        except OSError:
-            pass
-    return BranchSurface(tables)
+    """The process-wide :class:`BranchSurface`, its values shipped with the package (else cached, else computed)."""
+    z = stored_table(
+        "branch_surface",
+        branch_surface_params(),
+        compute_branch_surface,
+        what="the tabulated elastica branch surface",
+        duration="about a second",
+    )
+    return BranchSurface(tuple(z[k].tolist() for k in _SURFACE_ARRAYS))
 
 
 def branch_prediction_tabulated(load_ratio, alpha, tip_xy_over_l=None, prefer=None, accept=0.25):
@@ -504,6 +505,70 @@ def branch_prediction_tabulated(load_ratio, alpha, tip_xy_over_l=None, prefer=No
         return surface.tip(r, ak)
 
     return _select_branch(a, primary, tip_xy_over_l, prefer, accept)
+
+
+def transition_load_params(alphas, damping_ratio, rtol, scan_step, tau_max):
+    """The key parameters of :func:`transition_load_values` (exact floats)."""
+    return dict(
+        alpha=[float(a) for a in alphas],
+        damping_ratio=float(damping_ratio),
+        rtol=float(rtol),
+        scan_step=float(scan_step),
+        tau_max=float(tau_max),
+    )
+
+
+def transition_load_values(alphas, damping_ratio, *, rtol, scan_step, tau_max):
+    r"""The sleeve's transition loads p_tr at the inclinations ``alphas`` [rad], stored.
+
+    Each value is ``softarm_env.elastica.sleeve_map.transition_load(alpha, damping_ratio,
+    rtol=rtol, scan_step=scan_step, tau_max=tau_max)`` (thesis ch. 13, eq. 13.3), which costs
+    about ten seconds of one core per inclination; the values for the default range of the
+    sleeve environment are shipped with the package and any others are computed once and cached
+    on disk (:func:`softarm_env.elastica.table_store.stored_table`). Returns a list of floats
+    (p = m g l0^2 / B), one per alpha.
+    """
+    from .sleeve_map import transition_load
+
+    params = transition_load_params(alphas, damping_ratio, rtol, scan_step, tau_max)
+    alphas = params["alpha"]
+
+    def compute():
+        kw = dict(rtol=params["rtol"], scan_step=params["scan_step"], tau_max=params["tau_max"])
+        return {"p_tr": [float(transition_load(a, params["damping_ratio"], **kw)) for a in alphas]}
+
+    z = stored_table(
+        "p_tr",
+        params,
+        compute,
+        what=(
+            f"the sleeve's transition load p_tr at {len(alphas)} inclinations in "
+            f"[{min(alphas):.4f}, {max(alphas):.4f}] rad (zeta = {params['damping_ratio']:g})"
+        ),
+        duration=f"about {10 * len(alphas)} s of one core, once",
+    )
+    return z["p_tr"].tolist()
+
+
+#: The fields of :class:`softarm_env.elastica.reach.OptimalArm`, in the order of the shipped arrays.
+OPTIMAL_ARM_FIELDS = ("phi", "load_ratio", "arm_length", "radius", "radius_over_length", "alpha", "on_boundary")
+
+
+@functools.cache
+def shipped_optimal_arms():
+    r"""{phi: field values} of the optimal arms (eq. 5.9) shipped with the package.
+
+    They are the arms at the target directions the reaching environment tabulates at its
+    defaults (the Chebyshev nodes of its ``optimal_phi_range``): ``optimal_arm(phi)`` returns the
+    shipped arm for exactly these phi, bit for bit the solved one
+    (tests/test_cold_start.py recomputes them), and solves for any other. Empty if the package
+    ships none.
+    """
+    z = read_shipped("optimal_arms")
+    if z is None:
+        return {}
+    rows = np.column_stack([z[f] for f in OPTIMAL_ARM_FIELDS]).tolist()
+    return {row[0]: row for row in rows}
 
 
 class EquilibriumLoadTable:

@@ -3,18 +3,19 @@ r"""SoftArmSleeve-v0: holding a rod in a frictionless sliding sleeve against the
 from __future__ import annotations
 
 import bisect
-import hashlib
-import json
 import math
-import os
-import pathlib
 from functools import lru_cache
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..elastica.sleeve_static import sleeve_equilibrium_load
-from ..elastica.tables import branch_prediction, branch_prediction_tabulated, equilibrium_load_table
+from ..elastica.tables import (
+    branch_prediction,
+    branch_prediction_tabulated,
+    equilibrium_load_table,
+    transition_load_values,
+)
 from ..models import ArmModel, ArmParams, Damping
 from . import V1_TASK_KWARGS
 from .base import SoftArmEnv, arm_kwargs
@@ -32,49 +33,19 @@ _N_PTR_NODES = 5
 _PTR_KW = dict(rtol=2e-2, scan_step=0.1, tau_max=30.0)
 
 
-def _cache_dir():
-    root = os.environ.get("SOFTARM_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "softarm_env"
-    )
-    return pathlib.Path(root)
-
-
 @lru_cache(maxsize=8)
 def transition_load_table(alpha_lo, alpha_hi, damping_ratio=0.04):
     r"""Cubic spline of log p_tr(alpha) on [alpha_lo, alpha_hi] (sleeve inclination, rad).
 
     Nodes: 5 Chebyshev points; values from ``softarm_env.elastica.sleeve_map.transition_load``
-    (thesis ch. 13) with rtol 2e-2. Each node costs seconds, so the values are cached on disk
-    (``$SOFTARM_CACHE`` or ``~/.cache/softarm_env``), keyed by the nodes, zeta and tolerances.
-    Returns a function alpha -> p_tr.
+    (thesis ch. 13) with rtol 2e-2. Each node costs about ten seconds, so the values are stored
+    (``softarm_env.elastica.tables.transition_load_values``): shipped with the package for the
+    default ``alpha_range`` and zeta, computed once and cached on disk (``$SOFTARM_CACHE`` or
+    ``~/.cache/softarm_env``) for any other. Returns a function alpha -> p_tr.
     """
-    from ..elastica.sleeve_map import transition_load
-
     k = np.arange(_N_PTR_NODES)
     nodes = 0.5 * (alpha_lo + alpha_hi) - 0.5 * (alpha_hi - alpha_lo) * np.cos(math.pi * k / (_N_PTR_NODES - 1))
-    key = (
-        "ptr_"
-        + "_".join(f"{v:.10f}" for v in (*nodes, damping_ratio))
-        + "_"
-        + "_".join(f"{v}" for v in _PTR_KW.values())
-    )
-    path = _cache_dir() / f"p_tr_{hashlib.sha1(key.encode()).hexdigest()[:16]}.json"
-    values = None
-    try:
-        stored = json.loads(path.read_text())
-        if stored.get("key") == key:
-            values = stored["p_tr"]
-    except (OSError, ValueError, KeyError):
-        pass
-    if values is None:
-        values = [float(transition_load(float(a), damping_ratio, **_PTR_KW)) for a in nodes]
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(json.dumps({"key": key, "p_tr": values}))
-            os.replace(tmp, path)
-        except OSError:
-            pass
+    values = transition_load_values(nodes, damping_ratio, **_PTR_KW)
     if not alpha_hi > alpha_lo:
         v0 = values[0]
         return lambda a: v0
