@@ -52,8 +52,8 @@ RECORDED_SEARCH = dict(seeds=(0, 1, 2), speeds=(0.5, 0.75, 1.0), release_steps=t
 
 
 def simulate_fixed_length(path=FIXED_LENGTH_FILE, **search):
-    """Run ``best_fixed_length_throw(ENV_ID, **search)`` (default :data:`RECORDED_SEARCH`: about 20
-    minutes of one core) and write it, with the search, as JSON to ``path``."""
+    """Run ``best_fixed_length_throw(ENV_ID, **search)`` (default :data:`RECORDED_SEARCH`: 3684
+    episodes, 23 minutes on a shared core) and write it, with the search, as JSON to ``path``."""
     from ..baselines import best_fixed_length_throw
 
     search = dict(RECORDED_SEARCH, **search)
@@ -129,7 +129,7 @@ def write_throw_length_figure(out_dir, folder=None) -> dict:
             label=f"simulated best l = {sim['best_length']:.3f} m",
         )
         result["simulated"] = (sim["best_length"], sim["best_distance"])
-        result["ratios"] = [d / predicted_throw(v, **dev).distance for v, d in zip(ls, ds)]
+        result["ratios"] = [float(d / predicted_throw(v, **dev).distance) for v, d in zip(ls, ds)]
     else:
         ax.text(0.03, 0.03, "no recorded fixed_length.json: prediction only", transform=ax.transAxes, fontsize=8)
     ax.axvline(l0, color="0.6", lw=0.8, ls=":")
@@ -148,7 +148,9 @@ def write_throw_length_figure(out_dir, folder=None) -> dict:
         ),
     )
     top.set_xlabel("P / Pcr", fontsize=8)
-    ax.legend(fontsize=7, loc="lower right")
+    lo_y, hi_y = ax.get_ylim()
+    ax.set_ylim(lo_y, hi_y + 0.3 * (hi_y - lo_y))  # headroom for the legend
+    ax.legend(fontsize=7, loc="upper center", ncol=2)
 
     # (b) SoftArmCatapult-v1 per load, in units of its l.
     ratios = np.linspace(1.2, 9.0, 60)
