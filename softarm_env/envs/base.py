@@ -448,6 +448,23 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
                 ) from err
             raise
 
+    # --- export ------------------------------------------------------------------------------------
+    def to_xml(self, path=None) -> str:
+        """The env's MuJoCo model as MJCF text, as it is now (``softarm_env.models.export.arm_xml``).
+
+        With ``path``, the text is also written there: a file that refers to no other file, to open
+        with ``python -m mujoco.viewer --mjcf=PATH``. Its top comment names the env and lists what
+        the env's stepping adds to the model (docs/models.md, "The model as MJCF").
+        """
+        from ..models.export import arm_xml
+
+        env_id = self.spec.id if self.spec is not None else type(self).__name__
+        kwargs = self.spec.kwargs if self.spec is not None else self._ezpickle_kwargs
+        xml = arm_xml(self.arm, title=f"{env_id}, keyword arguments {dict(kwargs)!r}")
+        if path is not None:
+            pathlib.Path(path).write_text(xml)
+        return xml
+
     # --- helpers for subclasses --------------------------------------------------------------------
     @staticmethod
     def _snap_angle(load_ratio):
