@@ -35,10 +35,12 @@ FIXED_LENGTH_FILE = pathlib.Path(__file__).resolve().parents[2].joinpath(*_MODEL
 
 
 def _find(name, folder=None):
-    """``name`` in ``folder``, else in the checkout's training/models/<id>, else in the current directory's."""
+    """``name`` in ``folder``, else in the checkout's training/models/<id>, the current directory's,
+    or the agents a wheel packages (``softarm_env/agents/<id>``)."""
     for base in ([pathlib.Path(folder)] if folder else []) + [
         FIXED_LENGTH_FILE.parent,
         pathlib.Path.cwd().joinpath(*_MODELS),
+        pathlib.Path(__file__).resolve().parents[1] / "agents" / ENV_ID,
     ]:
         if (base / name).is_file():
             return base / name
