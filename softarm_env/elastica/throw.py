@@ -56,7 +56,7 @@ motor's work after the snap (a clamp that keeps turning at its limit through the
 half of P l), the damping (it grows with the load ratio), the rod's own kinetic energy, the
 bending energy left at the release, and the release timing (the best throws last 2-3 control
 steps). The energy at the snap itself, V_f plus the tip's kinetic energy, is what the MuJoCo
-rod carries there to within 1 %.
+rod carries there to within 1.5 %.
 """
 
 from __future__ import annotations
