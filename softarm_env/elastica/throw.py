@@ -52,8 +52,8 @@ Units: SI (m, N, N m^2, rad/s, m/s^2). The result depends on the device only thr
 length l_P = sqrt(B / P), the ground depth H / l_P and omega^2 l_P / g (the tests check it).
 
 What the model leaves out, and the MuJoCo throws contain, is measured in docs/validation.md: the
-motor's work after the snap (a clamp that keeps turning at its limit through the whip adds about
-half of P l), the damping (it grows with the load ratio), the rod's own kinetic energy, the
+motor's work after the snap (a clamp that keeps turning at its limit through the whip adds
+0.3-0.5 P l), the damping (it grows with the load ratio), the rod's own kinetic energy, the
 bending energy left at the release, and the release timing (the best throws last 2-3 control
 steps). The energy at the snap itself, V_f plus the tip's kinetic energy, is what the MuJoCo
 rod carries there to within 1.5 %.
