@@ -1,7 +1,7 @@
 """The allocation-light per-step paths of ``ArmModel`` give bitwise the numbers of the plain ones.
 
-``ArmModel._update_channel`` writes the channel stiffness only where the exit profile is not one
-of its two constants (the exit vertex), ``_end_moment`` reads plain floats, and ``step`` runs
+``SpringChannel._update_channel`` writes the channel stiffness only where the exit profile is not one
+of its two constants (the exit vertex), ``ArmModel._tip_force_moment_about`` reads plain floats, and ``step`` runs
 slide="locked" as one ``mj_step(nstep=n)`` call. Each is checked here against the plain
 computation it replaces (``np.interp`` over every channel vertex, the numpy-scalar moment
 formula, a Python loop of ``mj_step``), with exact equality, because trained agents are shipped
@@ -34,28 +34,30 @@ def sleeve_arm(request):
 
 def _reference_stiffness(arm):
     """k(xi) of every channel vertex the plain way: np.interp over the whole exit-profile table."""
-    xi = arm.data.qpos[arm._slide_qadr] - arm._channel_offset
-    return np.interp(xi, arm._taper_x, arm._taper_k)
+    chan = arm.sleeve
+    xi = arm.data.qpos[arm._slide_qadr] - chan._channel_offset
+    return np.interp(xi, chan._taper_x, chan._taper_k)
 
 
 def test_channel_stiffness_bitwise_over_slide_paths(sleeve_arm):
     arm = sleeve_arm
+    chan = arm.sleeve
     rng = np.random.default_rng(0)
     q = arm.data.qpos
     h = arm.element_length
     # slow slides (the incremental path), jumps (window changes), and positions on the table nodes
     slow = 0.25 + np.cumsum(rng.normal(0.0, 2e-4, 3000))
     jumps = rng.uniform(0.0, L_MAX + 2.0 * H, 500)
-    nodes = (arm._channel_offset[:, None] + arm._taper_x[None, ::7]).ravel()
+    nodes = (chan._channel_offset[:, None] + chan._taper_x[None, ::7]).ravel()
     nodes = nodes[(nodes >= 0.0) & (nodes <= L_MAX + 2.0 * H)]
     for s in np.concatenate([slow, jumps, nodes, np.nextafter(nodes, 0.0), slow[::-1]]):
         q[arm._slide_qadr] = s
-        arm._update_channel()
-        got = arm.model.jnt_stiffness[arm._channel_yjnt]
+        chan._update_channel()
+        got = arm.model.jnt_stiffness[chan._channel_yjnt]
         want = _reference_stiffness(arm)
         assert np.array_equal(got, want), (s, got - want)
     # the profile really varies at the exit vertex: the check above is not between constants
-    assert arm._chan_x_hi - arm._chan_x_lo == pytest.approx(h, rel=1e-9)
+    assert chan._chan_x_hi - chan._chan_x_lo == pytest.approx(h, rel=1e-9)
 
 
 def test_exit_moment_is_the_plain_numpy_formula(sleeve_arm):
@@ -69,8 +71,8 @@ def test_exit_moment_is_the_plain_numpy_formula(sleeve_arm):
     fx = arm._tip_mass * (g[0] - d.qacc[ta]) - c * d.qvel[ta]
     fy = arm._tip_mass * (g[1] - d.qacc[ta + 1]) - c * d.qvel[ta + 1]
     p = d.xpos[arm._rod_last]
-    assert arm._end_moment() == float(p[0] * fy - p[1] * fx)
-    assert abs(arm._end_moment()) > 0.0
+    assert arm._tip_force_moment_about(0.0, 0.0) == float(p[0] * fy - p[1] * fx)
+    assert abs(arm._tip_force_moment_about(0.0, 0.0)) > 0.0
 
 
 def test_locked_step_is_the_mj_step_loop():
@@ -107,7 +109,7 @@ def test_sleeve_step_is_the_plain_per_step_update(slide):
         arm.step(25)
         if plain:
             for _ in range(10):
-                arm._update_channel()
+                arm.sleeve._update_channel()
                 mujoco.mj_step(arm.model, arm.data)
         else:
             arm.step(10)

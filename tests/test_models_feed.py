@@ -118,7 +118,7 @@ def test_feed_configurational_force_stays_stable_through_snaps():
     snap at ~1.7 pi), velocity-servo feed: no divergence; M_e^2 / (2B) is computed from the exit
     moment and, not being applied in feed mode, subtracted in the feed force reading."""
     arm = feed_arm(zeta=0.0, clamp_control="velocity", feed_control="velocity")
-    assert arm.configurational_force_on and not arm.apply_configurational_force
+    assert arm.sleeve.configurational_force_on and not arm.sleeve.apply_configurational_force
     arm.reset(0.0, length=0.393)
     arm.set_clamp_target(2.0)
     arm.set_feed_target(0.0)
@@ -143,7 +143,7 @@ def random_feed_run(apply, n_control=400, seed=0):
     (+-0.2 m/s, cut to keep l in [0.2, 0.42] m) commands held for 10 physics steps each, with
     bursts to the limits, tip damper zeta = 0.5. Returns the control step of divergence or None."""
     arm = feed_arm(zeta=0.5, clamp_control="velocity", feed_control="velocity")
-    arm.apply_configurational_force = apply
+    arm.sleeve.apply_configurational_force = apply
     rng = np.random.default_rng(seed)
     arm.reset(0.0, length=0.3)
     dt = 10 * arm.timestep
@@ -164,10 +164,10 @@ def test_feed_mode_configurational_force_applied_or_not_stays_finite():
     (builder._servo_armature: the saturated feed servo chattered between its force limits). Both
     now stay finite for the 8 s. The free sleeve applies it."""
     prm = BASE.replace(length=L_MID, tip_mass=0.1)
-    assert not ArmModel(prm, backend=None, n_elements=N_EL, slide="feed").apply_configurational_force
+    assert not ArmModel(prm, backend=None, n_elements=N_EL, slide="feed").sleeve.apply_configurational_force
     assert random_feed_run(apply=False) is None
     assert random_feed_run(apply=True) is None
-    assert ArmModel(prm, backend=None, n_elements=N_EL, slide="free").apply_configurational_force
+    assert ArmModel(prm, backend=None, n_elements=N_EL, slide="free").sleeve.apply_configurational_force
 
 
 @pytest.mark.parametrize("field", ["qvel", "qpos"])
@@ -200,7 +200,7 @@ def test_exit_profile_gives_the_compliance_of_the_missing_length():
     """k(xi) = B (h - c) / (h^3 c), c = xi - h/2: the first edge then turns about the last pinned
     vertex with stiffness B/h (its own bending cell) + k h^2 = B/c, the compliance of the free rod
     between the exit and the end of that cell."""
-    from softarm_env.models.arm import exit_profile
+    from softarm_env.models.spring_channel import exit_profile
 
     b, h = BASE.bending_stiffness, H
     k_in = 1e3 * b / h**3

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from softarm_env.models import ArmModel, ArmParams, Damping, build_spec
-from softarm_env.models.builder import SLEEVES
+from softarm_env.models.sleeves import SLEEVES
 from softarm_env.models.rollers import RollerGeometry
 
 

@@ -29,7 +29,7 @@ API (all SI units, world frame):
                                            ("locked" | "feed" | "free"), clamp_control / feed_control
                                            ("position" | "velocity"), rod_weight, rod_mass, rod_length,
                                            timestep, clamp_gains, feed_gains, clamp_torque_limit,
-                                           feed_force_limit, sleeve ("ideal" | "rollers"), rollers
+                                           feed_force_limit, sleeve (None | "ideal" | "rollers"), rollers
 ``reset(alpha=0.0, length=None)``          straight rod at rest, servo targets at the pose
 ``step(n=1)``                              n physics steps
 ``set_clamp_target(v)``                    angle [rad] or rate [rad/s]
@@ -47,53 +47,38 @@ API (all SI units, world frame):
                                            M_e^2/(2B) where that is not applied: feed mode)
 ``exit_moment()``                          bending moment at the sleeve exit [N m] (sleeve modes)
 ``configurational_force()``                M_e^2 / (2B) [N] at the exit in the last step (sleeve
-                                           modes; applied to the slide only if
-                                           ``apply_configurational_force``, True in slide="free");
-                                           sleeve="rollers": the measured axial sum of the roller
-                                           contact forces on the rod, never applied
+                                           modes); sleeve="rollers": the measured axial sum of the
+                                           roller contact forces on the rod, never applied
 ``exit_tilt()``                            tilt d [rad] of the rod at the exit, in the sense of the
                                            sleeve inclination (sleeve="rollers"; 0 otherwise)
 ``carriage_moment()``                      bending moment at the rod's root (sleeve="rollers")
 ``roller_penetration()``                   deepest rod-roller penetration [m] (sleeve="rollers")
-``exit_profile(B, h, k_in)``               channel stiffness table of the sleeve exit (module level)
 ``out_of_plane()``                         max |z| of rod and tip [m]
 ``is_unstable()`` / ``check()``            divergence test / raise SimulationDiverged
 ``save_state()`` / ``restore_state(s)``    full integration state (mjSTATE_INTEGRATION)
 ``time``, ``timestep``, ``model``, ``data``, ``params``, ``backend``, ``n_elements``,
-``element_length``, ``slide_mode``
+``element_length``, ``slide_mode``, ``sleeve`` (the sleeve object, ``sleeves``)
 =========================================  ==========================================================
 
 ``arm.model`` / ``arm.data`` are the raw ``MjModel`` / ``MjData``; every id and address used by
 the queries is looked up by name once, in the constructor, and the MjModel/MjData arrays the
-per-step code reads are cached views. In slide="locked" ``step`` is one
-``mujoco.mj_step(m, d, nstep=n)`` call; in sleeve modes it also updates the channel springs (only
-the exit vertex, see ``_init_channel_window``), the configurational force and the tip damper
-before every physics step (~3 us per physics step, against ~150 us for mj_step in the Reach set-up).
+per-step code reads are cached views.
 
-Ideal sleeve (chain, sleeve="ideal", see ``ideal_sleeve``): hinge stiffnesses that follow the
-slide, and the exit force sum w M^2/(2B) of the exit hinges, both updated before every physics step.
-
-Legacy sleeve of the -v0 flex rod (slide="feed" / "free", sleeve=None; kept bit for bit for the
-frozen -v0 ids, in ``exit_profile`` and the ``_*channel*`` / ``_update_exit_force`` methods): the
-channel acts on the vertices' material coordinate xi
-from the exit, with the compliant exit profile of :func:`exit_profile`, so the bending length is
-l (to the resolution of the rod) at every slide position. The configurational force M_e^2/(2B)
-of the exit is computed in both sleeve modes. In slide="free" it acts on the slide. In
-slide="feed" the motor imposes l, so the force only changes the motor's effort: it is not
-applied, and ``feed_force()`` reports the servo force minus M_e^2/(2B) (exact in statics);
-applied explicitly it once drove the feed servo into saturation and the model diverged at the
-Reach loads (see ``_update_channel``). Set ``apply_configurational_force`` to change this, and
-``configurational_force_on = False`` to drop the force altogether.
-
-Roller sleeve (chain, sleeve="rollers", see ``rollers``): the rod is held by frictionless
-near-rigid contacts with 33 roller pairs and nothing is applied to it; ``step`` is then
-``mj_step`` with the tip damper update, and the exit readings (configurational force, exit
-moment, tilt) are measurements of the current state.
+The sleeve. What holds the rod's root is one object of ``sleeves`` (``arm.sleeve``), chosen by
+``build_spec``'s ``slide``, ``backend`` and ``sleeve``: ``FixedClamp`` (slide="locked"),
+``IdealSleeve`` (chain rod, sleeve="ideal" or None: hinge stiffnesses that follow the slide and
+the exit force sum w M^2/(2B) of the exit hinges), ``RollerSleeve`` (chain rod, sleeve="rollers":
+frictionless near-rigid contacts with 33 roller pairs, nothing applied, the exit readings
+measured) or ``SpringChannel`` (flex rod, sleeve=None: the transverse-spring channel of the
+frozen -v0 environments). ``step``, ``reset``, ``restore_state``, ``refresh_readings`` and the
+exit readings call it; the model never asks which kind it holds. In slide="locked" ``step`` is one
+``mujoco.mj_step(m, d, nstep=n)`` call; the sliding sleeves update their model fields and the tip
+damper before every physics step (~3 us per physics step, against ~150 us for mj_step in the
+Reach set-up).
 """
 
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import math
 
@@ -101,47 +86,13 @@ import mujoco
 import numpy as np
 
 from .builder import build_spec
-from .ideal_sleeve import IdealSleeve
 from .params import ArmParams
-from .rollers import RollerSleeve
 
-__all__ = ["ArmModel", "SimulationDiverged", "exit_profile"]
+__all__ = ["ArmModel", "SimulationDiverged"]
 
 _BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 _BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
-
-
-def exit_profile(bending_stiffness, h, k_in, n=401):
-    r"""Channel stiffness table k(xi) [N/m] of the sleeve exit, xi = material coordinate from the exit [m].
-
-    A discrete elastic rod whose vertices up to j-1 are pinned on the axis is clamped at the
-    midpoint of its last pinned edge: the turning angle at vertex j-1 (stiffness B/h, the
-    compliance h/B of its cell [xi_{j-1} - h/2, xi_{j-1} + h/2]) is the first bending dof, the
-    same rule that gives the locked clamp l = (N + 1/2) h in the builder. As the rod slides,
-    that cell moves across the exit, so a channel that pins every vertex below a cut makes the
-    bending length jump by h (an O(h) error of up to h/2; the former taper
-    k_in (1 - sin(pi xi / 2h)) / 2 over [-h, h] held vertices up to ~0.9 h outside the exit and
-    shortened the bending length by up to ~h). Here the exit vertex j, at xi_j in (h/2, 3h/2),
-    is held by a transverse spring
-
-        k = B (h - c) / (h^3 c)   [N/m],   c = xi_j - h/2 in (0, h),
-
-    so that the first edge (j-1, j) turns about vertex j-1 with the rotational stiffness
-    B/h + k h^2 = B/c: the compliance c/B of the free rod between the exit and the end of that
-    cell, xi_j - h/2. The bending length is then l at every slide position: k = k_in (capped)
-    for xi <= h/2, where vertex j is fully pinned and clamps the rod at the exit exactly (as the
-    locked clamp does), and k falls continuously to 0 at xi = 3h/2, where vertex j-1 takes over
-    as the exit vertex. Measured in the Reach set-up (10 elements, h = 0.0295 m; see
-    tests/test_models_feed.py): static tip error vs the elastica 0.2-1.0 % l at alpha = pi/2 over
-    a whole cell of lengths (the former taper: 0.8-5.3 %; the locked clamp at the same h: 1.0 %).
-
-    Returns (xi, k) arrays for ``np.interp`` (k = k_in below the table, 0 above).
-    """
-    xi = np.linspace(-1.0, 1.5, n) * h
-    c = np.clip(xi - 0.5 * h, 1e-12 * h, h)
-    k = np.minimum(bending_stiffness * (h - c) / (h**3 * c), k_in)
-    return xi, k
 
 
 class SimulationDiverged(RuntimeError):
@@ -185,8 +136,6 @@ class ArmModel:
         def sensor_adr(name):
             return m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)]
 
-        self._s_clamp_torque = sensor_adr("clamp_torque")
-        self._s_feed_force = sensor_adr("feed_force") if self._has_slide else None
         self._s_tip_pos = sensor_adr("tip_pos")
         self._s_tip_vel = sensor_adr("tip_vel")
         self._rod_bodies = np.array(
@@ -194,65 +143,18 @@ class ArmModel:
         )
         self._rod_last = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, self.layout["last_body"])
 
-        # Sleeve channel (see builder and _update_channel): vertex i has the material coordinate
-        # xi_i = l - offset_i along the rod, measured from the exit (xi < 0: inside the sleeve), and
-        # its transverse slide q_y,i feels the potential k(xi) q_y^2 / 2 of the exit profile.
-        chan = self.layout["channel_bodies"]
-
-        def qadr(name):
-            return m.jnt_qposadr[jid(name)]
-
-        self._has_channel = len(chan) > 0
-        self._channel_y = np.array([qadr(f"{b}_y") for b in chan], dtype=int)
-        self._channel_yjnt = np.array([jid(f"{b}_y") for b in chan], dtype=int)
-        n_pts = self.layout["n_points"]
-        idx = np.array([int(b.rsplit("_", 1)[1]) for b in chan], dtype=int)
-        self._channel_offset = (n_pts - 1 - idx) * self.element_length
-        # Stiffness inside: 1e3 bending-element stiffnesses B/h^3, so the inner rod stays straight
-        # to ~1e-3 of the transverse load scale.
-        self.channel_stiffness = 1e3 * params.bending_stiffness / self.element_length**3
-        self._taper_x, self._taper_k = exit_profile(
-            params.bending_stiffness, self.element_length, self.channel_stiffness
-        )
-        self.configurational_force_on = True
-        # Whether the configurational force acts on the slide (free sleeve) or is only added to the
-        # feed force reading (feed mode, where the motor imposes l; see _update_channel).
-        self.apply_configurational_force = self.slide_mode == "free"
         # Cached array views (MjModel/MjData attribute access costs ~1 us each per step).
         self._qpos, self._qvel, self._qacc = self.data.qpos, self.data.qvel, self.data.qacc
         self._warn = self.data.warning.number  # live view of MuJoCo's warning counters
-        self._xpos, self._eq_active, self._qfrc_applied = self.data.xpos, self.data.eq_active, self.data.qfrc_applied
-        self._jnt_stiffness, self._dof_damping = m.jnt_stiffness, m.dof_damping
+        self._xpos, self._eq_active = self.data.xpos, self.data.eq_active
+        self._dof_damping = m.dof_damping
         self._ctrl, self._sensordata = self.data.ctrl, self.data.sensordata
         self._gainprm, self._biasprm, self._forcerange = m.actuator_gainprm, m.actuator_biasprm, m.actuator_forcerange
         self._gravity = np.array(m.opt.gravity)
-        self._half_inv_b = 0.5 / params.bending_stiffness
-        self._exit_moment = 0.0
-        self._configurational_force = 0.0
         self._tip_mass = float(m.body_subtreemass[self._tip_body])
-        self._init_channel_window()
-        self._sleeve = None
-        if self.layout["sleeve"] == "ideal":
-            self._sleeve = IdealSleeve(
-                m,
-                self.data,
-                n_segments=self.layout["n_points"] - 1,
-                h=self.element_length,
-                rod_length=self.layout["rod_length"],
-                bending_stiffness=params.bending_stiffness,
-                rayleigh_mass=params.damping.rayleigh_mass,
-                rayleigh_stiffness=params.damping.rayleigh_stiffness,
-                slide_joint=jid("sleeve_slide"),
-            )
-        self._rollers = None
-        if self.layout["sleeve"] == "rollers":
-            self._rollers = RollerSleeve(
-                m,
-                self.data,
-                n_segments=self.layout["n_points"] - 1,
-                sleeve_body=mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "sleeve"),
-                rod_end_body=self.layout["last_body"],
-            )
+        #: What holds the rod's root (``sleeves``): every per-step update and exit reading is its own.
+        self.sleeve = self.layout["sleeve_object"]
+        self.sleeve.attach(self)
 
         # Mass-proportional Rayleigh damping, A m, on the translational dofs of rod vertices and tip.
         a_ray = self.layout["rayleigh_mass"]
@@ -267,7 +169,6 @@ class ArmModel:
         self._tip_inertia0 = m.body_inertia[self._tip_body].copy()
         self._tip_ratio = params.damping.tip_ratio
         self._update_tip_damper()
-        self._ell_for_damper = None
         self.ell0 = params.length
         self.reset()
 
@@ -291,172 +192,14 @@ class ArmModel:
             d.qpos[self._slide_qadr] = ell
             d.eq_active[self._lock_eq] = 0
             d.ctrl[self._feed_act] = ell if self.feed_control == "position" else 0.0
-        if self._has_channel:
-            self._update_channel()
-        if self._sleeve is not None:
-            self._sleeve.update()
+        self.sleeve.reset()
         self._update_tip_damper(ell)
         mujoco.mj_forward(m, d)
 
     def step(self, n=1):
-        """Advance ``n`` physics steps.
-
-        slide="locked": one ``mj_step(m, d, nstep=n)`` call (the loop runs in C). Sleeve modes: the
-        channel springs and the configurational force are updated before every physics step
-        (:meth:`_update_channel`), then ``mj_step``.
-        """
-        m, d = self.model, self.data
-        if not self._has_slide:
-            mujoco.mj_step(m, d, nstep=n)
-            return
-        step = mujoco.mj_step
-        if self._sleeve is not None:
-            update = self._sleeve.update
-            if self._tip_ratio > 0.0:
-                # c(l) = c1 / max(l, h)^(3/2) of eq. (12.3) written into the tip dofs directly: the
-                # per-physics-step Python is the cost of this sleeve beside mj_step.
-                qpos, ia, h, damping = self._qpos, self._slide_qadr, self.element_length, self._dof_damping
-                a, base = self._tip_dadr, self._tip_base_damping
-                c1 = self.params.tip_damper(1.0)
-                for _ in range(n):
-                    c = base + c1 / max(float(qpos[ia]), h) ** 1.5
-                    damping[a] = damping[a + 1] = damping[a + 2] = c
-                    update()
-                    step(m, d)
-            else:
-                for _ in range(n):
-                    update()
-                    step(m, d)
-            return
-        if not self._has_channel:
-            if self._tip_ratio > 0.0:
-                for _ in range(n):
-                    self._update_tip_damper(self._qpos[self._slide_qadr])
-                    step(m, d)
-            else:
-                step(m, d, nstep=n)
-            return
-        # Where the configurational force is not applied (feed mode) it only feeds the readings
-        # (feed_force, configurational_force, exit_moment) of the last physics step, so it is
-        # evaluated before that step only; the slide force is held at 0 as before.
-        every = self.apply_configurational_force
-        damper = self._tip_ratio > 0.0
-        last = n - 1
-        for i in range(n):
-            if damper:
-                self._update_tip_damper(self._qpos[self._slide_qadr])
-            self._update_channel_springs()
-            if every or i == last:
-                self._update_exit_force()
-            else:
-                self._qfrc_applied[self._slide_dadr] = 0.0
-            step(m, d)
-
-    # ----------------------------------------------------------------------------------------------
-    # Legacy: the transverse-spring channel of the -v0 flex rod (see the module docstring)
-    def _init_channel_window(self):
-        """Precompute what :meth:`_update_channel` needs to update only the exit vertex.
-
-        k(xi) of the exit profile is exactly k_in for xi <= h/2 (its first ``lo`` nodes) and
-        exactly its last value (0) for xi >= 3h/2, so at any slide position only the vertices with
-        xi in (h/2, 3h/2) (one, spacing h) differ from those two constants. ``np.interp`` returns
-        the constants there bit for bit (zero slope), so the channel can be written in full only
-        when the slide moves that window by a vertex, and the window entries otherwise: the
-        stiffnesses are bitwise those of ``np.interp`` over all vertices (tests/test_models_channel_window.py).
-        """
-        self._chan_window = None
-        if not self._has_channel:
-            return
-        tx, tk = self._taper_x.tolist(), self._taper_k.tolist()
-        lo = 0
-        while lo + 1 < len(tk) and tk[lo + 1] == tk[0]:
-            lo += 1
-        self._chan_tx, self._chan_tk = tx, tk
-        self._chan_x_lo, self._chan_x_hi = tx[lo], tx[-1]  # k = tk[0] at or below, tk[-1] at or above
-        order = np.argsort(self._channel_offset, kind="stable")
-        self._chan_sorted_off = self._channel_offset[order].tolist()
-        self._chan_sorted_jnt = self._channel_yjnt[order].tolist()
-        # Vertices farther than this (in xi) from the window are certainly at one of the two
-        # constants (rounding of s - offset is ~1e-17 m); the window holds one vertex, two at most.
-        self._chan_margin = 1e-9 * self.element_length
-
-    def _interp_exit(self, x):
-        """``np.interp(x, taper_x, taper_k)`` for a scalar, the same floating-point operations (bitwise)."""
-        tx, tk = self._chan_tx, self._chan_tk
-        j = bisect.bisect_right(tx, x) - 1
-        if j < 0:
-            return tk[0]
-        if j >= len(tx) - 1:
-            return tk[-1]
-        if tx[j] == x:
-            return tk[j]
-        return (tk[j + 1] - tk[j]) / (tx[j + 1] - tx[j]) * (x - tx[j]) + tk[j]
-
-    def _update_channel(self):
-        """Channel and exit of the sleeve, evaluated before each step.
-
-        Channel: a transverse spring k(xi) on each vertex's y slide (normal to the sleeve axis),
-        with xi the vertex's material coordinate from the exit (see ``exit_profile``): the inner rod
-        is held straight without friction (no axial force). xi is the arc length, not the spatial
-        sleeve coordinate, so a part of the outer rod that bends back behind the exit plane (alpha
-        near pi with P > Pcr) is not caught by the channel. Exit: the configurational
-        force M_e^2 / (2B) (thesis eq. 10.27) pushes the rod outwards along the slide, with M_e the
-        moment about the exit of the force that the tip mass exerts on the rod end,
-        F = m (g - a_tip) - c v_tip (the rod itself is light, as in the massless-rod model of
-        ch. 12). A discrete channel cannot produce this force by itself: its restraint acts on
-        vertices, so between vertex crossings it does no work on sliding.
-
-        Where the force goes: in slide="free" it is the generalised force of the slide. In
-        slide="feed" (``apply_configurational_force = False``) the motor imposes l, so the force
-        only changes the motor's effort: it is not applied but subtracted in ``feed_force()``,
-        which is exact in statics (hold_in_sleeve) and whenever the servo holds its target.
-        Applied explicitly at the Reach loads (P = 13 N, p up to 18), it drove the feed servo
-        into its force limit and the model diverged within 0.5 s of random feed and clamp
-        commands; the cause was the servo's chatter between its force limits on the light slide,
-        which the servo armature of the builder (``_servo_armature``) removed: applied, the same
-        run now stays finite (tests/test_models_feed.py). Applying it in feed mode would cost the
-        exit-moment evaluation at every physics step (against one per control step for the
-        readings) and change the Reach dynamics; it stays off by default.
-        """
-        self._update_channel_springs()
-        self._update_exit_force()
-
-    def _update_channel_springs(self):
-        """k(xi) of the exit profile on the channel springs (see ``_update_channel``)."""
-        s = float(self._qpos[self._slide_qadr])
-        # Only the vertices near the exit change (_init_channel_window).
-        off = self._chan_sorted_off
-        i0 = bisect.bisect_left(off, s - self._chan_x_hi - self._chan_margin)
-        i1 = bisect.bisect_right(off, s - self._chan_x_lo + self._chan_margin)
-        if self._chan_window != (i0, i1):
-            xi = s - self._channel_offset
-            self._jnt_stiffness[self._channel_yjnt] = np.interp(xi, self._taper_x, self._taper_k)
-            self._chan_window = (i0, i1)
-        else:
-            for i in range(i0, i1):
-                x = s - off[i]
-                if x <= self._chan_x_lo:
-                    k = self._chan_tk[0]
-                elif x >= self._chan_x_hi:
-                    k = self._chan_tk[-1]
-                else:
-                    k = self._interp_exit(x)
-                self._jnt_stiffness[self._chan_sorted_jnt[i]] = k
-
-    def _update_exit_force(self):
-        """The configurational force M_e^2 / (2B) of the exit, and the slide force (see ``_update_channel``)."""
-        if self.configurational_force_on and self._eq_active[self._tip_eq]:
-            self._exit_moment = self._end_moment()
-            f = self._exit_moment * self._exit_moment * self._half_inv_b
-        else:
-            self._exit_moment = 0.0
-            f = 0.0
-        self._qfrc_applied[self._slide_dadr] = f if self.apply_configurational_force else 0.0
-        self._configurational_force = f
-
-    def _end_moment(self):
-        """Moment about the exit (the origin) of the force the tip mass exerts on the rod end."""
-        return self._tip_force_moment_about(0.0, 0.0)
+        """Advance ``n`` physics steps: the sleeve's ``advance`` (``sleeves``), which runs ``mj_step``
+        with its own per-step updates (none in slide="locked": one ``mj_step(m, d, nstep=n)``)."""
+        self.sleeve.advance(n)
 
     def _tip_force_moment_about(self, x0, y0):
         """Moment about (x0, y0) [m] of the force the tip mass exerts on the rod end.
@@ -481,47 +224,36 @@ class ArmModel:
         leaves the sleeve in the direction a + d (``rollers.RollerSleeve.exit_point_and_tilt``).
         0 for the other sleeves, which hold the rod on the axis by construction.
         """
-        if self._rollers is None:
-            return 0.0
-        return self._rollers.exit_point_and_tilt()[1]
+        return self.sleeve.exit_tilt()
 
     def roller_penetration(self):
         """Largest rod-roller penetration [m] at the current state (sleeve="rollers"; else 0)."""
-        return 0.0 if self._rollers is None else self._rollers.penetration()
+        return self.sleeve.penetration()
 
     def carriage_moment(self):
         """Bending moment M_c [N m] at the rod's root on the carriage (sleeve="rollers"; else 0)."""
-        return 0.0 if self._rollers is None else self._rollers.carriage_moment()
+        return self.sleeve.carriage_moment()
 
     def exit_moment(self):
-        """Bending moment at the sleeve exit [N m] used for the configurational force (sleeve modes).
+        """Bending moment at the sleeve exit [N m] (ccw positive).
 
-        sleeve="rollers": the moment of the tip's force on the rod end about the rod's centreline
-        point at the exit plane (exact in statics beyond the exit roller's contact).
+        slide="locked": the clamp moment M(0). Ideal sleeve: the hat-weighted spring torque of the
+        exit hinges. Rollers: the moment of the tip's force on the rod end about the rod's
+        centreline point at the exit plane (exact in statics beyond the exit roller's contact).
+        Flex channel: the moment of the tip's force about the exit.
         """
-        if self._rollers is not None:
-            if not self._eq_active[self._tip_eq]:
-                return 0.0
-            (x0, y0), _ = self._rollers.exit_point_and_tilt()
-            return self._tip_force_moment_about(float(x0), float(y0))
-        if self._sleeve is not None:
-            return self._sleeve.exit_moment
-        return self._exit_moment if self._has_channel else self.clamp_moment()
+        return self.sleeve.exit_moment()
 
     def configurational_force(self):
-        """Outward axial force M_e^2 / (2B) [N] of the sleeve exit in the last step (sleeve modes).
+        """Outward axial force M_e^2 / (2B) [N] of the sleeve exit in the last step (sleeve modes; else 0).
 
-        Applied to the slide when ``apply_configurational_force`` (slide="free"); in slide="feed"
-        it is only subtracted in ``feed_force()`` (see ``_update_channel``). With the ideal sleeve
-        of the chain rod it is the exit element's force, always applied (``ideal_sleeve``). With
-        sleeve="rollers" nothing is applied: it is a measurement, the axial (sleeve-axis) sum of the
-        roller contact forces on the rod, outward positive (``rollers``, eq. 1), at the current state.
+        Ideal sleeve: the exit element's force, always applied to the slide (``ideal_sleeve``).
+        Rollers: nothing is applied; a measurement, the axial (sleeve-axis) sum of the roller
+        contact forces on the rod, outward positive (``rollers``, eq. 1), at the current state.
+        Flex channel: applied to the slide in slide="free" only; in slide="feed" it is subtracted
+        in ``feed_force()`` (``spring_channel``).
         """
-        if self._rollers is not None:
-            return self._rollers.axial_force()
-        if self._sleeve is not None:
-            return self._sleeve.force
-        return self._configurational_force
+        return self.sleeve.configurational_force()
 
     def _update_tip_damper(self, ell=None):
         """Tip dofs damping = A m + c(l), c = 2 zeta sqrt(3 m B / l^3) (eq. 12.3), l floored at h."""
@@ -587,13 +319,7 @@ class ArmModel:
         the last step before the restore, so that two runs from one restored state could differ.
         """
         mujoco.mj_setState(self.model, self.data, np.asarray(state, float), mujoco.mjtState.mjSTATE_INTEGRATION)
-        if self._has_slide:
-            if self._tip_ratio > 0.0:
-                self._update_tip_damper(self._qpos[self._slide_qadr])
-            if self._has_channel:
-                self._update_channel_springs()
-            if self._sleeve is not None:
-                self._sleeve.update()
+        self.sleeve.restore()
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -678,10 +404,7 @@ class ArmModel:
         """
         if self.slide_mode != "feed":
             return 0.0
-        f = self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr)
-        if self._sleeve is not None or self._rollers is not None or self.apply_configurational_force:
-            return f
-        return f - self._configurational_force
+        return self.sleeve.feed_force(self._servo_force(self._feed_act, self._slide_qadr, self._slide_dadr))
 
     def rod_shape(self):
         """(n, 2) positions [m] of the free rod vertices from the clamp side to the end."""
@@ -693,30 +416,23 @@ class ArmModel:
         return float(max(np.abs(z).max(), abs(self.data.xpos[self._tip_body, 2])))
 
     def refresh_readings(self):
-        """Evaluate the readings at the state the last ``mj_step`` left (synchronous observations).
+        """Evaluate the readings at the state the last ``mj_step`` left (the envs' observations).
 
         ``mj_step`` computes positions, sensors and constraint forces at the state before its
         integration and then advances qpos and qvel; this recomputes the kinematics and the position
         and velocity sensors (tip position and velocity) from the final qpos and qvel. The servo
-        forces are read from the servo law at the final state already. Legacy (the -v0 flex feed
-        channel): its configurational force is a reading, evaluated before the last physics step; it
-        is evaluated again here, and ``xpos`` is put back afterwards, because that channel reads
-        the rod end from ``xpos`` before the next physics step, so the dynamics stay those of a
-        model whose readings are not refreshed.
+        forces are read from the servo law at the final state already. The sleeve takes part
+        (``Sleeve.refresh``: the flex channel re-evaluates its feed-mode exit force).
         """
+        self.sleeve.refresh(self._evaluate_positions_and_velocities)
+
+    def _evaluate_positions_and_velocities(self):
         m, d = self.model, self.data
-        channel = self._has_channel
-        if channel:
-            xpos = d.xpos.copy()
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         mujoco.mj_sensorPos(m, d)
         mujoco.mj_comVel(m, d)
         mujoco.mj_sensorVel(m, d)
-        if channel:
-            if self.slide_mode == "feed":
-                self._update_exit_force()
-            d.xpos[:] = xpos
 
     def is_unstable(self):
         """True if MuJoCo flagged a bad qpos, qvel or qacc (it then resets the state) or the state is non-finite.

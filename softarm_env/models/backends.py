@@ -13,10 +13,12 @@ the frozen ``-v0`` environments: ``flex`` on MuJoCo 4, ``cable`` on MuJoCo 3.
 from __future__ import annotations
 
 import mujoco
+import numpy as np
 
 __all__ = [
     "BACKENDS",
     "DEFAULT_ELEMENTS",
+    "MAX_ELEMENTS",
     "mujoco_major",
     "available_backends",
     "v0_backend",
@@ -29,6 +31,8 @@ BACKENDS = ("chain", "flex", "cable")
 #: Default number of bending elements over the length l: the coarsest resolution at which the
 #: static tip error is < 0.5 % of l up to P/Pcr = 8 (tests/test_models_accuracy.py).
 DEFAULT_ELEMENTS = {"chain": 16, "flex": 40, "cable": 24}
+#: Most bending elements: beyond it the per-step cost (hundreds of bodies) serves no accuracy bar.
+MAX_ELEMENTS = 400
 
 
 def mujoco_major():
@@ -63,9 +67,16 @@ def resolve_backend(backend):
 
 
 def resolve_elements(n_elements, backend):
-    """Number of bending elements: the backend default for None, else an int >= 2."""
+    """Number of bending elements: the backend default for None, else an integer in [2, MAX_ELEMENTS].
+
+    The one check of ``n_elements``, for the model and the environments alike.
+    """
     if n_elements is None:
         return DEFAULT_ELEMENTS[backend]
-    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 2:
-        raise ValueError(f"n_elements must be an integer >= 2, got {n_elements!r}")
-    return n_elements
+    if (
+        isinstance(n_elements, bool)
+        or not isinstance(n_elements, (int, np.integer))
+        or not 2 <= n_elements <= MAX_ELEMENTS
+    ):
+        raise ValueError(f"n_elements must be None or an integer in [2, {MAX_ELEMENTS}], got {n_elements!r}")
+    return int(n_elements)

@@ -27,7 +27,6 @@ sleeve; they never collide.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import importlib.resources
 import math
 import pathlib
@@ -38,13 +37,15 @@ import numpy as np
 
 from .backends import resolve_backend, resolve_elements
 from .chain import add_chain
+from .ideal_sleeve import IdealSleeve
 from .params import ArmParams
-from .rollers import MAX_TIMESTEP, RollerGeometry, add_rollers, set_rod_contacts
+from .rollers import MAX_TIMESTEP, RollerGeometry, RollerSleeve
+from .sleeves import SLEEVES, FixedClamp, check_sleeve_name
+from .spring_channel import SpringChannel
 
-__all__ = ["SLIDE_MODES", "SLEEVES", "CONTROL_MODES", "asset_text", "build_spec"]
+__all__ = ["SLIDE_MODES", "SLEEVES", "CONTROL_MODES", "asset_text", "build_spec", "make_sleeve"]
 
 SLIDE_MODES = ("locked", "feed", "free")
-SLEEVES = (None, "ideal", "rollers")
 CONTROL_MODES = ("position", "velocity")
 
 _REPO_ASSETS = pathlib.Path(__file__).resolve().parents[2] / "assets"
@@ -173,20 +174,12 @@ def build_spec(
         # The sleeve channel acts on the translational dofs of the flex vertices; the cable's
         # ball-jointed bodies have none.
         raise ValueError(f"slide={slide!r} needs backend 'chain' or 'flex'; the cable backend supports slide='locked'")
-    sleeve = _resolve_sleeve(sleeve, backend, slide)
     for name, mode in (("clamp_control", clamp_control), ("feed_control", feed_control)):
         if mode not in CONTROL_MODES:
             raise ValueError(f"{name} must be one of {CONTROL_MODES}, got {mode!r}")
     if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be > 0 [s], got {timestep!r}")
-    if sleeve == "rollers":
-        roller_geometry = RollerGeometry.coerce(rollers)
-        if timestep > MAX_TIMESTEP:
-            raise ValueError(
-                f"sleeve='rollers' needs timestep <= {MAX_TIMESTEP} s (near-rigid contacts), got {timestep!r}"
-            )
-    elif rollers is not None:
-        raise ValueError(f"rollers needs sleeve='rollers', got sleeve={sleeve!r}")
+    holder = make_sleeve(sleeve, backend=backend, slide=slide, rollers=rollers, timestep=timestep)
 
     ell = params.length
     # chain: hinge 0 at the clamp point, l = N h (chain.py); flex/cable: clamp point at the midpoint
@@ -253,11 +246,8 @@ def build_spec(
             gravcomp=0.0 if rod_weight else 1.0,
         )
         vertex_bodies = segments[1:] + [last_body] if slide == "locked" else segments + [last_body]
-        if sleeve == "rollers":
-            _uniform_hinges(spec, n_points - 1, params.bending_stiffness / h, params.damping.rayleigh_stiffness)
-            set_rod_contacts(spec, n_points - 1, roller_geometry)
-            span = params.sleeve_length if roller_geometry.span is None else float(roller_geometry.span)
-            add_rollers(spec.body("sleeve"), roller_geometry, thickness=params.thickness, span=span)
+    layout = dict(channel_bodies=[])
+    holder.build(spec, params=params, h=h, n_points=n_points, vertex_bodies=vertex_bodies, layout=layout)
 
     # Slide: qpos = outer length. Body at q = ell, carriage root at x = ell - total.
     # Locked (Part I): the slide, its lock and the feed motor are removed, so the rod root is
@@ -291,19 +281,10 @@ def build_spec(
         if collide:
             g.contype, g.conaffinity = 1, 1
 
-    # Rod vertices: own weight off by gravity compensation (the analysis neglects it).
-    channel = []
+    # Rod vertices: own weight off by gravity compensation (the analysis neglects it; the chain
+    # sets its segments' own).
     for bname in vertex_bodies if backend != "chain" else ():
-        b = spec.body(bname)
-        b.gravcomp = 0.0 if rod_weight else 1.0
-        if backend == "flex" and slide != "locked":
-            # Frictionless channel: a transverse spring on each vertex's y slide (normal to the
-            # sleeve axis), stiff inside the sleeve and zero outside; ArmModel sets its stiffness
-            # k(xi) each step (see ArmModel._update_channel, arm.exit_profile). Named slides let
-            # ArmModel find them.
-            for j, axis_name in zip(list(b.joints), "xyz"):
-                j.name = f"{bname}_{axis_name}"
-            channel.append(bname)
+        spec.body(bname).gravcomp = 0.0 if rod_weight else 1.0
 
     # Tip mass: a free body at the rod end, attached by the releasable equality "tip_weld".
     tip = spec.body("tip")
@@ -354,17 +335,17 @@ def build_spec(
     spec.camera("side").pos = [0.0, 0.0, 3.2 * ell]
     spec.camera("track").pos = [0.0, 0.0, 1.6 * ell]
 
-    layout = dict(
+    layout.update(
         backend=backend,
         n_elements=n,
         h=h,
         rod_length=total,
         n_points=n_points,
         vertex_bodies=vertex_bodies,
-        channel_bodies=channel,
         last_body=last_body,
         slide=slide,
-        sleeve=sleeve,
+        sleeve=holder.name,
+        sleeve_object=holder,
         clamp_control=clamp_control,
         feed_control=feed_control,
         rod_weight=rod_weight,
@@ -372,47 +353,40 @@ def build_spec(
         rayleigh_mass=a_ray,
         servo=dict(clamp=(kp_c, kv_c, torque_lim), feed=(kp_f, kv_f, force_lim)),
     )
-    if sleeve == "rollers":
-        layout["rollers"] = dataclasses.replace(roller_geometry, span=span)
     return spec, layout
 
 
-def _uniform_hinges(spec, n_segments, k, rayleigh_stiffness):
-    """Every hinge the bulk bending spring k = B/h [N m/rad] (roller sleeve: no clamp profile).
+def make_sleeve(sleeve, *, backend, slide, rollers=None, timestep=0.002):
+    """The sleeve object (``sleeves``) of ``build_spec``'s arguments: where ``sleeve`` and ``rollers`` are checked.
 
-    The damping keeps its mass-proportional part from ``add_chain`` and takes the
-    stiffness-proportional part B_R k of the new stiffness.
+    slide="locked": ``FixedClamp``. Sliding: "ideal" (``IdealSleeve``) or "rollers"
+    (``RollerSleeve``, timestep <= 1 ms) on the chain rod; None is the backend's own sleeve, the
+    ideal sleeve of the chain rod or the spring channel of the flex rod (``SpringChannel``).
     """
-    for i in range(n_segments):
-        j = spec.joint(f"rod_hinge_{i}")
-        # MuJoCo 4 stores stiffness and damping as coefficient arrays (first entry linear), 3 as scalars.
-        stiff, damp = np.array(j.stiffness, float), np.array(j.damping, float)
-        mass_part = float(np.ravel(damp)[0]) - rayleigh_stiffness * float(np.ravel(stiff)[0])
-        if stiff.ndim:
-            stiff[0], damp[0] = k, rayleigh_stiffness * k + mass_part
-            j.stiffness, j.damping = stiff, damp
-        else:
-            j.stiffness, j.damping = float(k), float(rayleigh_stiffness * k + mass_part)
-
-
-def _resolve_sleeve(sleeve, backend, slide):
-    """The sleeve of a sliding model: None for slide='locked' or the flex channel, else "ideal"."""
-    if sleeve not in SLEEVES:
-        raise ValueError(f"sleeve must be one of {SLEEVES}, got {sleeve!r}")
+    check_sleeve_name("sleeve", sleeve)
     if sleeve == "rollers" and (backend != "chain" or slide == "locked"):
         raise ValueError(
             "sleeve='rollers' needs backend 'chain' and slide 'feed' or 'free', "
             f"got backend {backend!r}, slide {slide!r}"
         )
+    if sleeve != "rollers" and rollers is not None:
+        raise ValueError(f"rollers needs sleeve='rollers', got sleeve={sleeve!r}")
     if slide == "locked":
-        return None
+        return FixedClamp()
+    if sleeve == "rollers":
+        geometry = RollerGeometry.coerce(rollers)
+        if timestep > MAX_TIMESTEP:
+            raise ValueError(
+                f"sleeve='rollers' needs timestep <= {MAX_TIMESTEP} s (near-rigid contacts), got {timestep!r}"
+            )
+        return RollerSleeve(geometry)
     if backend == "chain":
-        return "ideal" if sleeve is None else sleeve
+        return IdealSleeve()
     if sleeve is not None:
         raise ValueError(
             f"sleeve={sleeve!r} needs backend 'chain'; the {backend} rod slides in its own channel (sleeve=None)"
         )
-    return None
+    return SpringChannel(slide)
 
 
 def _servo_armature(mode, kp, kv, timestep):

@@ -37,40 +37,34 @@ import math
 import mujoco
 
 from .chain import INNER_STIFFNESS_FACTOR
+from .sleeves import SlidingSleeve
 
 __all__ = ["IdealSleeve"]
 
 
-class IdealSleeve:
-    """Exit element of the ideal sleeve on an ``ArmModel``'s compiled chain (see the module docstring)."""
+class IdealSleeve(SlidingSleeve):
+    """The ideal sleeve of the chain rod (see the module docstring): ``update`` before every physics step."""
 
-    def __init__(
-        self,
-        model,
-        data,
-        *,
-        n_segments,
-        h,
-        rod_length,
-        bending_stiffness,
-        rayleigh_mass,
-        rayleigh_stiffness,
-        slide_joint,
-    ):
+    name = "ideal"
+
+    def attach(self, arm):
+        super().attach(arm)
+        model = arm.model
+        rayleigh_stiffness = arm.params.damping.rayleigh_stiffness
+
         def jid(name):
             return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
 
+        n_segments = arm.layout["n_points"] - 1
         hinges = [jid(f"rod_hinge_{i}") for i in range(n_segments)]
         self._qadr = [int(model.jnt_qposadr[j]) for j in hinges]
         self._dadr = [int(model.jnt_dofadr[j]) for j in hinges]
         self._jnt = hinges
-        self._slide_q = int(model.jnt_qposadr[slide_joint])
-        self._slide_d = int(model.jnt_dofadr[slide_joint])
         self._n = n_segments
-        self._h = h
-        self._total = rod_length
-        self._b = bending_stiffness
-        self._b_over_h = bending_stiffness / h
+        self._h = arm.element_length
+        self._total = arm.layout["rod_length"]
+        self._b = arm.params.bending_stiffness
+        self._b_over_h = self._b / self._h
         self._phi_min = 1.0 / INNER_STIFFNESS_FACTOR
         self._ray_k = rayleigh_stiffness
         # Mass-proportional part of each hinge's damping (chain.add_chain): the same for every segment.
@@ -78,10 +72,10 @@ class IdealSleeve:
             model.jnt_stiffness[hinges[0]]
         )
         self._stiffness, self._damping = model.jnt_stiffness, model.dof_damping
-        self._qpos, self._qfrc = data.qpos, data.qfrc_applied
+        self._qfrc = arm.data.qfrc_applied
         self._exit = None  # index i0 of the first exit hinge at the last update
-        self.exit_moment = 0.0
-        self.force = 0.0
+        self._moment = 0.0
+        self._force = 0.0
 
     def _set(self, i, phi):
         k = self._b_over_h / max(phi, self._phi_min)
@@ -121,6 +115,35 @@ class IdealSleeve:
             m_i = -self._set(i0 + 1, 1.0 - 0.5 * x * x) * float(self._qpos[self._qadr[i0 + 1]])
             force -= x * m_i * m_i
             moment -= x * m_i
-        self.exit_moment = moment
-        self.force = force / (2.0 * self._b)
-        self._qfrc[self._slide_d] = self.force
+        self._moment = moment
+        self._force = force / (2.0 * self._b)
+        self._qfrc[self._slide_d] = self._force
+
+    reset = follow_slide = update
+
+    def advance(self, n):
+        m, d, step, update = self._m, self._d, mujoco.mj_step, self.update
+        arm = self.arm
+        if arm._tip_ratio > 0.0:
+            # c(l) = c1 / max(l, h)^(3/2) of eq. (12.3) written into the tip dofs directly: the
+            # per-physics-step Python is the cost of this sleeve beside mj_step.
+            qpos, ia, h, damping = self._qpos, self._slide_q, self._h, self._damping
+            a, base = arm._tip_dadr, arm._tip_base_damping
+            c1 = arm.params.tip_damper(1.0)
+            for _ in range(n):
+                c = base + c1 / max(float(qpos[ia]), h) ** 1.5
+                damping[a] = damping[a + 1] = damping[a + 2] = c
+                update()
+                step(m, d)
+        else:
+            for _ in range(n):
+                update()
+                step(m, d)
+
+    def configurational_force(self):
+        """The exit force of eq. (1) [N], applied to the slide in the last update."""
+        return self._force
+
+    def exit_moment(self):
+        """The hat-weighted spring torque of the exit hinges [N m] of the last update."""
+        return self._moment

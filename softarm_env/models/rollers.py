@@ -66,12 +66,16 @@ import math
 import mujoco
 import numpy as np
 
+from .sleeves import SlidingSleeve
+
 __all__ = [
     "ROD_CONTACT_BIT",
     "MIN_PAIRS",
     "MAX_TIMESTEP",
     "RollerGeometry",
     "add_rollers",
+    "set_rod_contacts",
+    "uniform_hinges",
     "RollerSleeve",
 ]
 
@@ -169,14 +173,49 @@ def set_rod_contacts(spec, n_segments, geometry):
         g.solimp = list(map(float, geometry.solimp)) + ([0.5, 2.0] if len(geometry.solimp) == 3 else [])
 
 
-class RollerSleeve:
-    """Measurements of the roller sleeve on an ``ArmModel``'s compiled chain (no forces of its own).
+def uniform_hinges(spec, n_segments, k, rayleigh_stiffness):
+    """Every hinge the bulk bending spring k = B/h [N m/rad] (roller sleeve: no clamp profile).
 
-    Every query reads the current MjData (after a step or ``mj_forward``) and is computed on demand.
+    The damping keeps its mass-proportional part from ``add_chain`` and takes the
+    stiffness-proportional part B_R k of the new stiffness.
+    """
+    for i in range(n_segments):
+        j = spec.joint(f"rod_hinge_{i}")
+        # MuJoCo 4 stores stiffness and damping as coefficient arrays (first entry linear), 3 as scalars.
+        stiff, damp = np.array(j.stiffness, float), np.array(j.damping, float)
+        mass_part = float(np.ravel(damp)[0]) - rayleigh_stiffness * float(np.ravel(stiff)[0])
+        if stiff.ndim:
+            stiff[0], damp[0] = k, rayleigh_stiffness * k + mass_part
+            j.stiffness, j.damping = stiff, damp
+        else:
+            j.stiffness, j.damping = float(k), float(rayleigh_stiffness * k + mass_part)
+
+
+class RollerSleeve(SlidingSleeve):
+    """The roller sleeve on an ``ArmModel``'s chain: its contacts hold the rod, it applies no force of its own.
+
+    ``geometry``: a ``RollerGeometry``. Every reading is a measurement of the current MjData (after a
+    step or ``mj_forward``), computed on demand.
     """
 
-    def __init__(self, model, data, *, n_segments, sleeve_body, rod_end_body):
-        self._m, self._d = model, data
+    name = "rollers"
+
+    def __init__(self, geometry):
+        self.geometry = geometry
+
+    def build(self, spec, *, params, h, n_points, vertex_bodies, layout):
+        """Bulk hinges, rod contacts with the rollers only, and the roller geoms on the body ``sleeve``."""
+        g = self.geometry
+        uniform_hinges(spec, n_points - 1, params.bending_stiffness / h, params.damping.rayleigh_stiffness)
+        set_rod_contacts(spec, n_points - 1, g)
+        span = params.sleeve_length if g.span is None else float(g.span)
+        add_rollers(spec.body("sleeve"), g, thickness=params.thickness, span=span)
+        layout["rollers"] = dataclasses.replace(g, span=span)
+
+    def attach(self, arm):
+        super().attach(arm)
+        model = arm.model
+        n_segments = arm.layout["n_points"] - 1
 
         def gid(name):
             return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
@@ -190,12 +229,48 @@ class RollerSleeve:
             for g in range(model.ngeom)
             if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").startswith("roller_")
         }
-        self._seg_bodies = np.array([bid(f"rod_seg_{i}") for i in range(n_segments)] + [bid(rod_end_body)])
+        self._seg_bodies = np.array([bid(f"rod_seg_{i}") for i in range(n_segments)] + [bid(arm.layout["last_body"])])
         jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"rod_hinge_{i}") for i in range(n_segments)]
         self._hinge_qadr = np.array([model.jnt_qposadr[j] for j in jid])
         self._hinge_k = np.array([model.jnt_stiffness[j] for j in jid])
-        self._sleeve = sleeve_body
+        self._sleeve = bid("sleeve")
         self._force6 = np.zeros(6)
+
+    def advance(self, n):
+        """``mj_step``, with the tip damper updated before every physics step where it is on."""
+        arm, m, d = self.arm, self._m, self._d
+        if arm._tip_ratio > 0.0:
+            for _ in range(n):
+                arm._update_tip_damper(self._qpos[self._slide_q])
+                mujoco.mj_step(m, d)
+        else:
+            mujoco.mj_step(m, d, nstep=n)
+
+    def configurational_force(self):
+        """The measured axial sum of the roller forces on the rod [N] (``axial_force``), never applied."""
+        return self.axial_force()
+
+    def exit_moment(self):
+        """Moment [N m] of the tip's force on the rod end about the rod's centreline point at the exit plane.
+
+        Exact in statics beyond the exit roller's contact; 0 after the tip's release.
+        """
+        arm = self.arm
+        if not arm.tip_attached():
+            return 0.0
+        (x0, y0), _ = self.exit_point_and_tilt()
+        return arm._tip_force_moment_about(float(x0), float(y0))
+
+    def exit_tilt(self):
+        return self.exit_point_and_tilt()[1]
+
+    def penetration(self):
+        """Largest penetration depth [m] of the rod-roller contacts (0 when none overlaps)."""
+        d = self._d
+        deepest = 0.0
+        for i, _ in self._rod_contacts():
+            deepest = max(deepest, -float(d.contact[i].dist))
+        return deepest
 
     def _rod_contacts(self):
         """(contact index, +1 if the rod is geom2 else -1) of every rod-roller contact."""
@@ -229,14 +304,6 @@ class RollerSleeve:
             f_world = frame.T @ self._force6[:3]
             total += sign * float(f_world @ axis)
         return total
-
-    def penetration(self):
-        """Largest penetration depth [m] of the rod-roller contacts (0 when none overlaps)."""
-        d = self._d
-        deepest = 0.0
-        for i, _ in self._rod_contacts():
-            deepest = max(deepest, -float(d.contact[i].dist))
-        return deepest
 
     def n_contacts(self):
         return len(self._rod_contacts())
