@@ -130,8 +130,10 @@ def test_v0_models_are_written(env_id, tmp_path):
     env = _env_after_steps(env_id, steps=2)
     _, text, m2 = _written(env, tmp_path)
     _check_structure(env.unwrapped.arm.model, m2)
+    head = text.split("-->", 1)[0]
     if env.unwrapped.arm.backend == "flex":
-        assert "Flex rod" in text.split("-->", 1)[0]
+        assert "Flex rod" in head
+        assert ("Sleeve channel" in head) == (env_id != "SoftArmCatapult-v0")  # the sliding rods have one
 
 
 def test_softarm_model_command(tmp_path, capsys):
