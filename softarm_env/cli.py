@@ -34,23 +34,20 @@ def _verify(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench(args: argparse.Namespace) -> int:
-    os.environ.setdefault("MPLBACKEND", "Agg")
-    from softarm_env.bench import run_bench
-    from softarm_env.bench.suite import PARTS
-
-    run_bench(args.json, quick=args.quick, plot_path=args.plot, parts=tuple(args.only or PARTS))
-    return 0
-
-
 def parse_value(text: str):
-    """A command-line value: YAML scalars and lists ("3", "[0.2, 0.4]", "true", "null"), else the text itself."""
+    """A command-line value: YAML scalars, lists and maps ("3", "[0.2, 0.4]", "true", "{a: 1}"), else
+    a Python literal, else the text itself."""
+    import ast
+
     import yaml
 
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError:
-        return text
+        try:
+            return ast.literal_eval(text)
+        except (ValueError, SyntaxError):
+            return text
 
 
 def parse_key_values(items, name: str) -> dict:
@@ -109,17 +106,11 @@ def build_parser() -> argparse.ArgumentParser:
     verify.add_argument("--out", default="out/verify", help="output folder (default: out/verify)")
     verify.add_argument("--fast", action="store_true", help="fewer, coarser experiments")
     verify.set_defaults(func=_verify)
+    from softarm_env.bench.command import add_arguments, run
+
     bench = sub.add_parser("bench", help="speed and accuracy benchmark (table + JSON)")
-    bench.add_argument("--json", default=None, help="write the results as JSON to this path")
-    bench.add_argument("--quick", action="store_true", help="tiny sizes: checks that the bench runs")
-    bench.add_argument("--plot", default=None, help="write the accuracy-speed plot (PNG) to this path")
-    bench.add_argument(
-        "--only",
-        nargs="+",
-        choices=("physics", "batch", "pyelastica", "envs"),
-        help="run only these parts (default: all)",
-    )
-    bench.set_defaults(func=_bench)
+    add_arguments(bench)
+    bench.set_defaults(func=run)
 
     from softarm_env.envs import ENV_IDS
 

@@ -93,7 +93,29 @@ def test_the_checker_finds_a_cycle():
     assert cycles({"a": {"b"}, "b": set()}) == []
 
 
+def test_the_package_never_imports_upwards():
+    """The package never imports training/, and nothing inside it imports its command line."""
+    graph = import_graph()
+    for module, imports in graph.items():
+        if module.startswith("softarm_env"):
+            assert not {i for i in imports if i.startswith("training")}, module
+            if module not in ("softarm_env.cli", "softarm_env.__main__"):
+                assert "softarm_env.cli" not in imports, module
+
+
 def test_no_import_cycle_in_the_package_or_training():
     graph = import_graph()
     assert "training.train" in graph and "softarm_env.envs.catapult" in graph
     assert cycles(graph) == []
+
+
+LEGACY = "softarm_env.envs.legacy_v0"
+
+
+def test_nothing_current_imports_the_legacy_module():
+    """The frozen -v0 classes live in one module; the registration names it by an entry-point
+    string, and no current module (nor training/) imports it."""
+    graph = import_graph()
+    assert LEGACY in graph
+    importers = sorted(name for name, edges in graph.items() if LEGACY in edges)
+    assert importers == []

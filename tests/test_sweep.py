@@ -290,7 +290,8 @@ def test_killed_sweep_restores_its_unfinished_trial_from_the_last_checkpoint(tmp
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    subprocess.run(["ray", "stop", "--force"], capture_output=True)  # whatever Ray left running
+    ray_cli = Path(sys.executable).parent / "ray"
+    subprocess.run([str(ray_cli), "stop", "--force"], capture_output=True)  # whatever Ray left running
     assert not list(tmp_path.glob("killed/*/checkpoint_*/eval.json"))
     again = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr[-3000:]

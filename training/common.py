@@ -16,10 +16,12 @@ plus its ``eval.json``.
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import yaml
+
+# One parser of key=value options for the package and the training scripts.
+from softarm_env.cli import parse_key_values  # noqa: F401
 
 TRAINING_DIR = Path(__file__).resolve().parent
 HYPERPARAMS_DIR = TRAINING_DIR / "hyperparams"
@@ -35,28 +37,6 @@ def register():
     from softarm_env.envs import register_envs
 
     register_envs()
-
-
-def parse_value(text: str):
-    """A command-line value: YAML scalars/lists/maps ("3", "[0.2, 0.4]", "true"), else Python literals."""
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
-        try:
-            return ast.literal_eval(text)
-        except (ValueError, SyntaxError):
-            return text
-
-
-def parse_key_values(items, name):
-    """["k=v", ...] -> {k: parsed v}; ValueError naming ``name`` on a malformed item."""
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise ValueError(f"{name} items must look like key=value, got {item!r}")
-        key, value = item.split("=", 1)
-        out[key.strip()] = parse_value(value)
-    return out
 
 
 def load_hyperparams(algo: str, env_id: str) -> dict:
