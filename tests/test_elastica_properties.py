@@ -306,6 +306,7 @@ def invalid(lo=-math.inf, hi=math.inf, *, scalar=True, **kw):
 
 
 # (function, keyword arguments that are valid, parameter to spoil, its invalid values)
+_THROW_DEVICE = dict(bending_stiffness=0.1322, tip_load=8.22, ground_depth=0.69, max_clamp_speed=2.0)
 _SCALAR_CASES = [
     (E.snap_angle, {}, "load_ratio", invalid(1.0, math.inf, low_open=True)),
     (E.energy_release, {}, "load_ratio", invalid(1.0, R_MAX, low_open=True)),
@@ -340,6 +341,25 @@ _SCALAR_CASES = [
             st.tuples(st.just(1.0), st.one_of(non_numbers, non_scalars)),
         ),
     ),
+    # the throw of the Catapult-v1 device: B = 0.1322 N m^2, P = 8.22 N, H = 0.69 m, omega = 2 rad/s
+    *[
+        (
+            fn,
+            {k: v for k, v in {**_THROW_DEVICE, **extra}.items() if k != name},
+            name,
+            invalid(0.0, math.inf, low_open=low_open),
+        )
+        for fn, extra in ((E.predicted_throw, {"length": 0.345}), (E.optimal_throw_length, {}))
+        for name, low_open in (
+            ("bending_stiffness", True),
+            ("tip_load", True),
+            ("ground_depth", True),
+            ("max_clamp_speed", False),
+            ("gravity", True),
+        )
+    ],
+    # lengths that snap (P/Pcr > 1.001) and stand above the ground (l < H)
+    (E.predicted_throw, _THROW_DEVICE, "length", invalid(0.1993, 0.69, high_open=True)),
     (E.compass_trajectory, {}, "load_ratio", invalid(R_MIN, FAST_MAX)),
     (
         E.compass_trajectory,
