@@ -65,12 +65,18 @@ def _task_metrics(metrics, env_kwargs):
 def evaluation_modes(agent: Agent):
     """[(name, env kwargs)] the agent is evaluated in: its training env, except that an agent
     trained on Reach's ``target_mode="mixed"`` is scored on workspace targets (success) and,
-    separately, on optimal-mode targets (its final length against l*). The task is the env id's
-    registered keyword arguments (SoftArmReach-v1 registers "mixed") updated by the agent's."""
+    separately, on optimal-mode targets (its final length against l*). The task is the env class's
+    defaults (SoftArmReach-v1's is "mixed") updated by the id's registered keyword arguments and
+    the agent's."""
+    import inspect
+
     import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
 
     kw = agent.env_kwargs
-    task = {**gym.spec(agent.env_id).kwargs, **kw}
+    spec = gym.spec(agent.env_id)
+    params = inspect.signature(load_env_creator(spec.entry_point)).parameters.values()
+    task = {**{p.name: p.default for p in params}, **spec.kwargs, **kw}
     if agent.env_id.startswith("SoftArmReach") and task.get("target_mode") == "mixed":
         return [("workspace", {**kw, "target_mode": "workspace"}), ("optimal", {**kw, "target_mode": "optimal"})]
     return [("training", dict(kw))]

@@ -1,6 +1,7 @@
 """Gymnasium exactness of the soft-arm environments: MujocoEnv's keyword arguments, render modes,
-headless ``human`` mode, deterministic resets through ``options``, synchronous observations and
-the -v1 keyword sets."""
+headless ``human`` mode, deterministic resets through ``options``, the readings at the final
+state, and the versions (the current classes at their defaults are -v1, the frozen -v0 classes
+differ only where documented)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,8 @@ import softarm_env  # noqa: F401  (chooses the GL backend, registers the ids)
 from softarm_env.elastica.tables import ballistic_landing
 from softarm_env.envs import ENV_IDS, register_envs
 from softarm_env.envs.base import RENDER_MODES
+from softarm_env.models.ideal_sleeve import IdealSleeve
+from softarm_env.models.spring_channel import SpringChannel
 
 register_envs()
 import gymnasium as gym  # noqa: E402
@@ -102,7 +105,6 @@ def test_mujoco_env_keyword_arguments_reach_the_renderer():
         ({"visual_options": {0: "yes"}}, "visual_options"),
         ({"width": 0}, "width"),
         ({"height": 8193}, "height"),
-        ({"synchronous_observation": 1}, "synchronous_observation"),
         ({"n_elements": 1}, "n_elements"),
         ({"backend": "rope"}, "backend"),
     ],
@@ -259,7 +261,7 @@ def test_reset_options_are_documented(env_id):
         assert f'"{key}"' in starting, key
 
 
-# --- synchronous observations ---------------------------------------------------------------------
+# --- readings at the final state -----------------------------------------------------------------
 def _final_state_readings(u):
     """What the observation and info should read at the final state, recomputed on a copy of MjData."""
     m, d = u.model, u.data
@@ -286,11 +288,7 @@ def _final_state_readings(u):
     if arm.slide_mode == "feed":
         feed = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "feed_motor")
         f = float(fresh.actuator_force[feed])
-        if (
-            getattr(arm, "_has_channel", False)
-            and getattr(arm, "_sleeve", None) is None
-            and not arm.apply_configurational_force
-        ):
+        if isinstance(arm.sleeve, SpringChannel) and not arm.sleeve.apply_configurational_force:
             # M_e of the tip force F = m (g - a) - c v about the exit, at the final rod end (a: the
             # acceleration of the last step, which the final MjData holds).
             ta = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")]
@@ -306,8 +304,10 @@ def _final_state_readings(u):
     return out
 
 
-def _check_synchronous(env_id, synchronous, n_steps=25, **kw):
-    env = gym.make(env_id, synchronous_observation=synchronous, **kw)
+def _check_final_readings(env_id, n_steps=25, **kw):
+    """Steps at which the info differs from the readings at the final state (raises for a current id)."""
+    synchronous = env_id.endswith("-v1")
+    env = gym.make(env_id, **kw)
     u = env.unwrapped
     rng = np.random.default_rng(0)
     obs, info = env.reset(seed=0)
@@ -344,16 +344,20 @@ def _check_synchronous(env_id, synchronous, n_steps=25, **kw):
     return mismatches
 
 
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_current_envs_read_the_final_state(env_id):
+    assert _check_final_readings(env_id) == 0
+
+
 @pytest.mark.parametrize("rod", [{}, {"backend": "auto", "n_elements": None}], ids=["v0-rod", "chain"])
 @pytest.mark.parametrize("env_id", V0_IDS)
-def test_synchronous_observation_reads_the_final_state(env_id, rod):
-    assert _check_synchronous(env_id, True, **rod) == 0
-    # The default (-v0) reads the tip one physics step early: the same check finds it.
-    assert _check_synchronous(env_id, False, **rod) > 0
+def test_frozen_envs_read_the_state_before_the_last_physics_step(env_id, rod):
+    # -v0 reads the tip one physics step early: the same check finds it.
+    assert _check_final_readings(env_id, **rod) > 0
 
 
-def test_synchronous_observation_after_wind_up_and_fast_flight():
-    env = gym.make("SoftArmCatapult-v0", synchronous_observation=True, fast_flight=True, start_wind_up=0.9)
+def test_final_state_readings_after_wind_up_and_fast_flight():
+    env = gym.make("SoftArmCatapult-v1", fast_flight=True, start_wind_up=0.9)
     u = env.unwrapped
     _, info = env.reset(seed=1)
     np.testing.assert_array_equal(info["tip_position"], _final_state_readings(u)["tip_position"])
@@ -365,26 +369,32 @@ def test_synchronous_observation_after_wind_up_and_fast_flight():
     env.close()
 
 
-@pytest.mark.parametrize("env_id", V0_IDS + V1_IDS)
-def test_synchronous_observation_keeps_the_dynamics(env_id):
-    """Only what is read changes: the physics state after every step is the same either way."""
+def _defaults(klass):
+    return {k: p.default for k, p in inspect.signature(klass.__init__).parameters.items() if k != "self"}
+
+
+@pytest.mark.parametrize("env_id", V0_IDS)
+def test_frozen_class_changes_only_readings_and_features(env_id):
+    """The -v0 class with the current rod and task defaults steps the same physics as the current
+    class: what it does differently is what it reads and computes from the state."""
+    legacy = _klass(env_id)
+    current = _klass(env_id.replace("-v0", "-v1"))
+    assert legacy.__name__ == current.__name__ and issubclass(legacy, current)
     states = []
-    for synchronous in (False, True):
-        env = gym.make(env_id, synchronous_observation=synchronous)
+    for env in (legacy(**_defaults(current)), current()):
         env.reset(seed=4)
         rng = np.random.default_rng(1)
         run = []
         for _ in range(20):
-            a = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
-            env.step(a)
-            run.append(env.unwrapped.arm.save_state())
+            env.step(rng.uniform(-1, 1, env.action_space.shape).astype(np.float32))
+            run.append(env.arm.save_state())
         states.append(run)
         env.close()
     for a, b in zip(*states):
         np.testing.assert_array_equal(a, b)
 
 
-# --- the -v1 keyword sets -------------------------------------------------------------------------
+# --- the versions ---------------------------------------------------------------------------------
 EXPERIMENTAL = {
     "SoftArmReach": {"action_mode", "reaching_arm_observation"},
     "SoftArmCatapult": {
@@ -396,6 +406,7 @@ EXPERIMENTAL = {
     },
     "SoftArmSleeve": set(),
 }
+# What -v1 changed from -v0: the rod (and sleeve) and these task settings.
 V1_TASK = {
     "SoftArmReach": dict(
         target_mode="mixed",
@@ -409,45 +420,35 @@ V1_TASK = {
     "SoftArmCatapult": {"load_ratio_range": (1.5, 8.0)},
     "SoftArmSleeve": {},
 }
-PHYSICS_KEYS = {"backend", "n_elements", "sleeve"}
-
-
-@pytest.mark.parametrize("env_id", V0_IDS)
-def test_v1_kwargs_are_the_v1_task_with_synchronous_observations(env_id):
-    family = _family(env_id)
-    module = importlib.import_module(MODULES[family])
-    v1 = module.V1_KWARGS
-    params = inspect.signature(_klass(env_id).__init__).parameters
-    assert set(v1) <= set(params)
-    assert v1 == {**V1_TASK[family], "synchronous_observation": True}
-    assert not set(v1) & EXPERIMENTAL[family]
-    for key, value in v1.items():
-        assert value != params[key].default, key  # only what differs from -v0
-    history = _klass(env_id).__doc__.split("## Version History", 1)[1]
-    assert "* v1:" in history and "backend chain" in history
-    for rod in ({}, {"backend": "auto", "n_elements": None}):  # the -v0 rod and the body chain
-        env = gym.make(env_id, **v1, **rod)
-        obs, _ = env.reset(seed=0)
-        for _ in range(5):
-            obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
-        assert np.all(np.isfinite(obs))
-        env.close()
-    # The registered -v1 id is this task on the v1 physics.
-    registered = gym.spec(f"{family}-v1").kwargs
-    # (its ranges registered as lists, JSON's type, so that the spec survives its JSON round trip)
-    assert {k: registered[k] for k in v1} == {k: list(v) if isinstance(v, tuple) else v for k, v in v1.items()}
-    assert set(registered) - set(v1) <= PHYSICS_KEYS
+V1_ROD = {"backend": "chain", "n_elements": None}
 
 
 @pytest.mark.parametrize("env_id", V1_IDS)
-def test_v1_ids_run_the_body_chain_with_synchronous_observations(env_id):
+def test_the_current_class_at_its_defaults_is_v1(env_id):
+    family = _family(env_id)
+    assert gym.spec(env_id).kwargs == {}  # no task overlay: the class's defaults are the task
+    current = _defaults(_klass(env_id))
+    frozen = _defaults(_klass(f"{family}-v0"))
+    assert set(current) == set(frozen)
+    assert "synchronous_observation" not in current  # no flag means "the new version"
+    changed = {k: v for k, v in current.items() if frozen[k] != v}
+    rod = dict(V1_ROD, **({"sleeve": "ideal"} if "sleeve" in current else {}))
+    assert changed == {**V1_TASK[family], **rod}
+    assert not set(changed) & EXPERIMENTAL[family]
+    history = _klass(env_id).__doc__.split("## Version History", 1)[1]
+    assert "* v1" in history and "backend chain" in history and "legacy_v0" in history
+    assert _klass(f"{family}-v0").__doc__.lstrip().startswith("LEGACY")
+
+
+@pytest.mark.parametrize("env_id", V1_IDS)
+def test_v1_ids_run_the_body_chain_and_read_the_final_state(env_id):
     env = gym.make(env_id)
     u = env.unwrapped
-    assert u.arm.backend == "chain" and u._sync
-    if "sleeve" in gym.spec(env_id).kwargs:
-        assert getattr(u.arm, "_sleeve", None) is not None  # the ideal sleeve
-    assert _check_synchronous(env_id, True) == 0
+    assert u.arm.backend == "chain"
+    if "sleeve" in _defaults(_klass(env_id)):
+        assert isinstance(u.arm.sleeve, IdealSleeve)
     env.close()
+    assert _check_final_readings(env_id) == 0
 
 
 @pytest.mark.parametrize("env_id", V0_IDS)

@@ -14,6 +14,8 @@ registered specs that survive their JSON round trip.
 
 from __future__ import annotations
 
+import importlib
+import inspect
 import re
 
 import gymnasium as gym
@@ -23,7 +25,7 @@ import pytest
 from gymnasium.envs.registration import EnvSpec
 
 import softarm_env  # noqa: F401  (registers the ids)
-from softarm_env.envs import ENV_IDS, V1_KWARGS
+from softarm_env.envs import ENV_IDS
 
 V1_IDS = tuple(i for i in ENV_IDS if i.endswith("-v1"))
 # MjData arrays that are not the simulation's state: wall-clock timers.
@@ -211,14 +213,15 @@ def test_registered_spec_survives_its_json_round_trip(env_id):
 
 @pytest.mark.parametrize("env_id", V1_IDS)
 def test_the_env_takes_tuples_and_lists_alike(env_id):
-    """The registered ranges are lists (JSON's type); a user's tuples build the same env."""
-    tuples = {k: v for k, v in V1_KWARGS[env_id].items() if isinstance(v, tuple)}
-    registered = gym.spec(env_id).kwargs
-    for key, value in tuples.items():
-        assert registered[key] == list(value), key
+    """The ranges default to tuples; a user's lists (JSON's type, what a spec read back holds)
+    build the same env."""
+    klass = gym.spec(env_id).entry_point
+    mod, name = klass.split(":")
+    params = inspect.signature(getattr(importlib.import_module(mod), name).__init__).parameters
+    tuples = {k: p.default for k, p in params.items() if isinstance(p.default, tuple)}
+    assert tuples
     ref = gym.make(env_id)
-    user = gym.make(env_id, **tuples)
-    assert user.unwrapped.spec.kwargs.keys() == ref.unwrapped.spec.kwargs.keys()
+    user = gym.make(env_id, **{k: list(v) for k, v in tuples.items()})
     a, _ = ref.reset(seed=4)
     b, _ = user.reset(seed=4)
     assert a.tobytes() == b.tobytes()

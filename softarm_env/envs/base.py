@@ -10,14 +10,13 @@ What lives here, and why it is common:
   dm_control); ``step`` calls ``ArmModel.step(frame_skip)``, bare ``mj_step`` calls (plus, in
   the sleeve modes, the model's own per-step sleeve update), and skips ``mj_rnePostConstraint``
   (no sensor of the model needs it).
-* Synchronous observations (``synchronous_observation=True``): ``mj_step`` evaluates the sensors
-  (the tip position and velocity) at the state *before* its integration, so after ``step`` they
-  lag the joint positions by one physics step. With the option on, the kinematics and the
-  position and velocity sensors are evaluated again at the final state before anything is read.
-  The option also selects the -v1 feature code (``_fast_features``): the elastica features from
-  tables with stated error bounds instead of exact solves, math instead of numpy scalar
-  functions, and the divergence test on MuJoCo's counters alone; without it every feature is
-  computed as the -v0 rollouts were recorded, bit for bit.
+* Readings at the final state: ``mj_step`` evaluates the sensors (the tip position and velocity)
+  at the state *before* its integration, so after the physics steps the kinematics and the
+  position and velocity sensors are evaluated again at the final state
+  (``ArmModel.refresh_readings``) before anything is read. The features come from code of stated
+  accuracy: the elastica from tables with error bounds (``softarm_env.elastica.tables``), math
+  instead of numpy scalar functions, and the divergence test on MuJoCo's counters alone. The
+  frozen -v0 classes (``legacy_v0``) override these few methods with what -v0 did.
 * Input checks: every constructor argument is validated (``ValueError`` naming it, from
   :mod:`softarm_env.envs.validation`); a NaN/inf action raises ``ValueError``; the keys of
   ``reset(options=...)`` are checked by each environment.
@@ -48,12 +47,12 @@ from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 
 from ..elastica.clamp_fast import snap_angle_fast
-from ..models.backends import resolve_backend
+from ..models.backends import BACKENDS, resolve_backend, resolve_elements
 from ..models.params import PRESETS
 from ..rendering import HUMAN_HINT, OSMESA_HINT, display_problem
-from .validation import Param, check_bool, check_choice, check_elements, check_int, check_options
+from .validation import Param, check_bool, check_choice, check_int, check_options
 
-__all__ = ["SoftArmEnv", "RENDER_MODES", "SHARED_PARAMS", "MIN_RENDER_SIZE", "MAX_RENDER_SIZE", "arm_kwargs"]
+__all__ = ["SoftArmEnv", "RENDER_MODES", "SHARED_PARAMS", "MIN_RENDER_SIZE", "MAX_RENDER_SIZE"]
 
 #: Render sizes [px] accepted for width and height: MuJoCo's offscreen buffer takes any positive
 #: size (a 1 x 1 frame renders), and 8192 bounds the buffer's memory (256 MB of RGBA).
@@ -83,11 +82,6 @@ RENDER_MODES = _render_modes()
 _BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 _BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
-
-
-def _np_hypot(x, y):
-    """The -v0 distance: numpy's hypot, whose last bit may differ from math.hypot's."""
-    return float(np.hypot(x, y))
 
 
 def _arm_xml_path() -> str:
@@ -128,6 +122,9 @@ def _check_visual_options(value):
 
 
 def _check_backend(name, value):
+    """A rod of ``models.backends`` ("auto" is the chain), checked by its own resolver."""
+    if value is None:
+        raise ValueError(f"{name} must be one of {('auto',) + BACKENDS}, got None")
     resolve_backend(value)
     return value
 
@@ -141,34 +138,24 @@ SHARED_PARAMS = {
         Param(
             "backend",
             "str",
-            None,
+            "chain",
             "-",
-            'rod backend: None (the -v0 rod: "flex" on MuJoCo 4, "cable" on MuJoCo 3), "auto" (the body chain), '
-            '"chain", "flex" or "cable"',
+            'rod backend: "chain" (the body chain; "auto" is the same), "flex" (MuJoCo 4) or "cable" (MuJoCo 3); '
+            "the sliding sleeves need the chain",
             check=_check_backend,
         ),
         Param(
             "sleeve",
             "str",
-            None,
+            "ideal",
             "-",
-            'sleeve of ``ArmModel``: None (the -v0 transverse-spring channel), "ideal" (frictionless ideal sleeve) '
-            'or "rollers" (the roller device of thesis ch. 14)',
+            'sleeve of ``ArmModel``: "ideal" (frictionless ideal sleeve) or "rollers" (the roller device of '
+            "thesis ch. 14, timestep <= 1 ms)",
             kind="choice",
-            choices=(None, "ideal", "rollers"),
+            choices=("ideal", "rollers"),
         ),
         Param("frame_skip", "int", 10, "-", "physics steps per control step", kind="int", low=1, high=10_000),
         Param("timestep", "float", 0.002, "s", "physics step", kind="float", low=0.0, high=0.05, low_open=True),
-        Param(
-            "synchronous_observation",
-            "bool",
-            False,
-            "-",
-            "read the tip position and velocity at the state after the last physics step, and the elastica "
-            "features of Reach and Sleeve from tables (``softarm_env.elastica.tables.BranchSurface``, error "
-            "< 2e-5 l) (False: the sensors of the state before it and exact elastica solves, as -v0)",
-            kind="bool",
-        ),
         Param(
             "render_mode",
             "str",
@@ -222,7 +209,7 @@ _RENDER_GROUP = (
     "visual_options",
 )
 #: The shared arguments :meth:`SoftArmEnv._init_base` checks and uses.
-BASE_KWARGS = ("frame_skip", "synchronous_observation") + _RENDER_GROUP
+BASE_KWARGS = ("frame_skip",) + _RENDER_GROUP
 
 
 def _expand_shared_rows(doc):
@@ -252,6 +239,7 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
 
     metadata = {"render_modes": list(RENDER_MODES)}
     _reset_option_keys: tuple = ()
+    _hypot = staticmethod(math.hypot)  # the distances of the features and rewards
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -266,13 +254,18 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
 
     @staticmethod
     def _check_rod(kwargs):
-        """Check the rod's arguments (preset, backend, n_elements, timestep and, where the env has one, sleeve)."""
+        """Check the rod's arguments (preset, backend, n_elements, timestep and, where the env has one, sleeve).
+
+        backend and n_elements by the model's own resolvers (``models.backends``), so that each
+        has one rule; returns the resolved number of elements.
+        """
         check_choice("preset", kwargs["preset"], sorted(PRESETS))
         SHARED_PARAMS["backend"].validate(kwargs["backend"])
-        check_elements("n_elements", kwargs["n_elements"])
+        n = resolve_elements(kwargs["n_elements"], resolve_backend(kwargs["backend"]))
         SHARED_PARAMS["timestep"].validate(kwargs["timestep"])
         if "sleeve" in kwargs:
             SHARED_PARAMS["sleeve"].validate(kwargs["sleeve"])
+        return n
 
     def _init_base(self, *, n_actions, obs_structure, kwargs):
         """Spaces, checks of the shared arguments (``BASE_KWARGS`` of ``kwargs``) and MujocoEnv's constructor."""
@@ -286,15 +279,6 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         if camera_id is not None:
             check_int("camera_id", camera_id, -1, m.ncam - 1)
             camera_name = None  # camera_id wins over the default camera_name (Gymnasium refuses both)
-        self._sync = value["synchronous_observation"]
-        # -v0 numerics, kept bit for bit where _fast_features is False (the -v0 configuration,
-        # whose rollouts were recorded): exact elastica solves and numpy scalar arithmetic. The
-        # -v1 configuration computes the same features with cheaper code of the same accuracy:
-        # elastica tables with stated error bounds, math.hypot / math.exp (they may round the
-        # last bit differently from numpy's), and the divergence test on MuJoCo's counters alone.
-        self._fast_features = self._sync
-        self._sync_channel = None
-        self._hypot = math.hypot if self._fast_features else _np_hypot
         if render_mode == "human":
             problem = display_problem()
             if problem is not None:
@@ -389,24 +373,20 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         """Non-finite state or one of MuJoCo's bad qpos/qvel/qacc warnings.
 
         MuJoCo resets the state itself after those warnings, so the counters are what is left to
-        see. The -v0 configuration asks ``ArmModel.is_unstable``, which also sums qpos and qvel.
-        Those sums cannot find anything the counters miss after ``step``: every ``mj_step`` rejects
-        (warns and resets) a NaN, inf or huge (> 1e10) qpos, qvel or qacc before it integrates,
-        so the state it integrates is finite and bounded and so is the next one; a state
-        corrupted between steps is rejected by the first ``mj_step`` of the next. The -v1
-        configuration therefore reads only the counters (one list conversion: a numpy reduction
-        after the physics costs tens of microseconds with cold caches).
+        see. ``ArmModel.is_unstable`` also sums qpos and qvel; those sums cannot find anything the
+        counters miss after ``step``: every ``mj_step`` rejects (warns and resets) a NaN, inf or
+        huge (> 1e10) qpos, qvel or qacc before it integrates, so the state it integrates is
+        finite and bounded and so is the next one; a state corrupted between steps is rejected by
+        the first ``mj_step`` of the next. So only the counters are read (one list conversion: a
+        numpy reduction after the physics costs tens of microseconds with cold caches).
         """
-        if self._fast_features:
-            c = self._warning_counts.tolist()
-            return bool(c[_BADQPOS] or c[_BADQVEL] or c[_BADQACC])
-        return self.arm.is_unstable()
+        c = self._warning_counts.tolist()
+        return bool(c[_BADQPOS] or c[_BADQVEL] or c[_BADQACC])
 
     def _advance(self, n):
-        """``n`` physics steps, then (``synchronous_observation``) the readings at the final state."""
+        """``n`` physics steps, then the readings at the final state."""
         self.arm.step(n)
-        if self._sync:
-            self.arm.refresh_readings()
+        self.arm.refresh_readings()
 
     def step(self, action):
         a = self._check_action(action)
@@ -472,19 +452,5 @@ class SoftArmEnv(MujocoEnv, utils.EzPickle):
         return float(snap_angle_fast(load_ratio)) if load_ratio > 1.0 else math.inf
 
     def _set_tip_mass(self, mass):
-        """Change the tip mass [kg] for the next episode (``ArmModel.set_tip_mass``, no recompilation).
-
-        On the frozen rod of the -v0 environments (flex or cable, the transverse-spring sleeve) the
-        tip-mass arithmetic is the one the -v0 rollouts were recorded with (``legacy``: the model
-        constants of the build-time mass, the inertia rescaled from its current value).
-        """
-        frozen = self.arm.backend in ("flex", "cable")
-        self.arm.set_tip_mass(mass, legacy=frozen)
-
-
-def arm_kwargs(backend, n_elements, sleeve):
-    """The rod keywords of ``ArmModel``; ``sleeve`` only when given, so that the -v0 builds are unchanged."""
-    kw = dict(backend=backend, n_elements=n_elements)
-    if sleeve is not None:
-        kw["sleeve"] = sleeve
-    return kw
+        """Change the tip mass [kg] for the next episode (``ArmModel.set_tip_mass``, no recompilation)."""
+        self.arm.set_tip_mass(mass)

@@ -1,4 +1,4 @@
-r"""SoftArmCatapult-v0: throwing a mass with the snap-back instability of an elastic arm."""
+r"""SoftArmCatapult-v1: throwing a mass with the snap-back instability of an elastic arm."""
 
 from __future__ import annotations
 
@@ -12,8 +12,7 @@ from ..elastica import energy_difference, energy_release
 from ..elastica._elliptic import TWO_PI
 from ..elastica.tables import ballistic_landing, branch_table
 from ..models import ArmModel, ArmParams, Damping
-from . import V1_TASK_KWARGS
-from .base import SoftArmEnv, arm_kwargs
+from .base import SoftArmEnv
 from .validation import (
     check_bool,
     check_int,
@@ -22,12 +21,7 @@ from .validation import (
     check_range,
 )
 
-__all__ = ["SoftArmCatapultEnv", "V1_KWARGS"]
-
-#: The keyword arguments of SoftArmCatapult-v1 that are not the -v0 defaults: the load ratio
-#: sampled per episode over P/Pcr 1.5-8, and the observation read after the last physics step.
-#: The three shaping weights stay off (in training they slowed learning down).
-V1_KWARGS = V1_TASK_KWARGS["SoftArmCatapult-v1"]
+__all__ = ["SoftArmCatapultEnv"]
 
 _ENERGY_TABLE_POINTS = 41
 _MAX_FLIGHT_STEPS = 1000  # control steps (20 s at the defaults): a bound, flights last < 1 s
@@ -154,8 +148,8 @@ class SoftArmCatapultEnv(SoftArmEnv):
     |--------------------------|-------|--------------------|-------|-------------|
     | `preset`                 | str   | `"catapult_short"` | -     | physical preset of ``softarm_env.models.PRESETS`` (material, section, length l) |
     <backend>
-    | `n_elements`             | int   | `12`               | -     | bending elements over l, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
-    | `load_ratio_range`       | tuple | `(3.0, 3.0)`       | -     | P/Pcr sampled uniformly in this range at each reset, within (0, 25] |
+    | `n_elements`             | int   | `None`               | -     | bending elements over l, or None for the backend's default (chain: 16; the -v0 flex rod's 12 gave a static tip error vs the elastica of 0.6 % l at alpha = pi/2, 2.4 % l at alpha = pi, P/Pcr = 3) |
+    | `load_ratio_range`       | tuple | `(1.5, 8.0)`       | -     | P/Pcr sampled uniformly in this range at each reset, within (0, 25] |
     | `max_clamp_speed`        | float | `2.0`              | rad/s | motor speed limit of the clamp |
     | `release_threshold`      | float | `0.9`              | -     | action[1] above it commands the release |
     | `release_hold_steps`     | int   | `2`                | -     | consecutive commanding steps that release the mass |
@@ -171,7 +165,6 @@ class SoftArmCatapultEnv(SoftArmEnv):
     | `reset_noise_scale`      | float | `0.05`             | rad   | half-width of the initial clamp-angle noise |
     | `start_wind_up`          | float | `0.0`              | -     | exploring starts: wind up through U(0, w alpha_s) at full speed before the episode, w in [0, 1.5) |
     | `fast_flight`            | bool  | `False`            | -     | simulate the whole flight inside the release step (training aid: the landing reward comes with the release decision) |
-    <synchronous_observation>
     <render>
 
     ## Version History
@@ -180,9 +173,10 @@ class SoftArmCatapultEnv(SoftArmEnv):
       300-step episodes, non-negative shaping potentials frozen in flight and off by default,
       and the training aids `start_wind_up` and `fast_flight`; the clamp servo's armature (its
       saturated force chattered between the limits, `models.builder._servo_armature`).
-    * v1: the load ratio sampled per episode, P/Pcr ~ U(1.5, 8) (`load_ratio_range`); synchronous
-      observations (the tip is read after the last physics step) (``V1_KWARGS``). Rod: body
-      chain (backend chain).
+    * v1 (this class at its defaults): the load ratio sampled per episode, P/Pcr ~ U(1.5, 8)
+      (`load_ratio_range`); the readings at the final state (the tip is read after the last
+      physics step). Rod: body chain (backend chain). The frozen v0 is
+      ``softarm_env.envs.legacy_v0.SoftArmCatapultEnv``.
     """
 
     _reward_keys = (
@@ -196,9 +190,9 @@ class SoftArmCatapultEnv(SoftArmEnv):
     def __init__(
         self,
         preset: str = "catapult_short",
-        backend: str | None = None,
-        n_elements: int | None = 12,
-        load_ratio_range: tuple = (3.0, 3.0),
+        backend: str = "chain",
+        n_elements: int | None = None,
+        load_ratio_range: tuple = (1.5, 8.0),
         max_clamp_speed: float = 2.0,
         release_threshold: float = 0.9,
         release_hold_steps: int = 2,
@@ -214,7 +208,6 @@ class SoftArmCatapultEnv(SoftArmEnv):
         reset_noise_scale: float = 0.05,
         start_wind_up: float = 0.0,
         fast_flight: bool = False,
-        synchronous_observation: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -247,10 +240,14 @@ class SoftArmCatapultEnv(SoftArmEnv):
         r_mid = 0.5 * (lo + hi)
         params = ArmParams.from_load_ratio(r_mid, preset=preset, damping=Damping.fe_model())
         self.arm = ArmModel(
-            params, **arm_kwargs(backend, n_elements, None), slide="locked", clamp_control="velocity", timestep=timestep
+            params,
+            backend=backend,
+            n_elements=n_elements,
+            slide="locked",
+            clamp_control="velocity",
+            timestep=timestep,
         )
         m = self.arm.model
-        self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
         tip_j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "tip_free")
         self._tip_dofs = slice(m.jnt_dofadr[tip_j], m.jnt_dofadr[tip_j] + 6)
         self._ell = params.length
@@ -386,8 +383,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         """Everything the observation, reward and info of a step read from the simulation, read once.
 
         Positions as Python floats for the arithmetic (the same IEEE operations as on the numpy
-        scalars they come from); the landing prediction of the -v0 configuration stays a numpy
-        float64 as it always was.
+        scalars they come from).
         """
         arm = self.arm
         self._tip = tip = arm.tip_position()
@@ -397,8 +393,7 @@ class SoftArmCatapultEnv(SoftArmEnv):
         self._alpha = alpha = arm.clamp_angle()
         ell = self._ell
         self._pred = self._table.predict(alpha, (x / ell, y / ell), prefer=self._pred[2])
-        land = ballistic_landing(x, y, vx, vy, self._ground_y, self._g)
-        self._land_pred = land if self._fast_features else np.float64(land)
+        self._land_pred = ballistic_landing(x, y, vx, vy, self._ground_y, self._g)
         self._clamp_vel = arm.clamp_velocity()
         self._clamp_mom = arm.clamp_moment()
 

@@ -1,4 +1,4 @@
-r"""SoftArmReach-v0: the elastica compass with a controllable arm length (reaching at optimal lengths)."""
+r"""SoftArmReach-v1: the elastica compass with a controllable arm length (reaching at optimal lengths)."""
 
 from __future__ import annotations
 
@@ -10,20 +10,13 @@ from scipy.interpolate import CubicSpline
 
 from ..elastica import optimal_arm, reaching_arm
 from ..elastica.clamp_fast import stable_branch_state
-from ..elastica.tables import SnapAngleTable, branch_prediction, branch_prediction_tabulated
+from ..elastica.tables import SnapAngleTable, branch_prediction_tabulated
 from ..models import ArmModel, Damping
-from ..models.backends import resolve_backend, resolve_elements
 from ..models.params import PRESETS
-from . import V1_TASK_KWARGS
-from .base import SoftArmEnv, arm_kwargs
+from .base import SoftArmEnv
 from .validation import check_bool, check_choice, check_number, check_range
 
-__all__ = ["SoftArmReachEnv", "optimal_arm_table", "V1_KWARGS"]
-
-#: The keyword arguments of SoftArmReach-v1 that are not the -v0 defaults: the task of the -v0
-#: agent (training/hyperparams/sac.yml) over a range of loads, with synchronous observations. The
-#: setpoint action mode and the reaching-arm observation are left out: neither helped in training.
-V1_KWARGS = V1_TASK_KWARGS["SoftArmReach-v1"]
+__all__ = ["SoftArmReachEnv", "optimal_arm_table"]
 
 TARGET_MODES = ("workspace", "optimal", "mixed")
 ACTION_MODES = ("velocity", "setpoint")
@@ -95,10 +88,10 @@ class SoftArmReachEnv(SoftArmEnv):
     | 1   | length setpoint | -1 | 1   | feed_motor  | l_c = l_min + (a1 + 1)/2 (l_max - l_min) (m); speed = clip(`setpoint_gains`[1] (l_c - l), +-`max_feed_speed`) |
 
     ## Observation Space
-    `Box(-inf, inf, (20,), float32)` with the -v0 defaults (2 more with
-    `reaching_arm_observation=True`, 4 more with `precision_observation=True`, 3 more with
-    `optimal_length_observation=True`), so `Box(-inf, inf, (27,), float32)` with the -v1 ones;
-    `env.observation_structure` gives the slices in this order.
+    `Box(-inf, inf, (27,), float32)` at the defaults: 20 entries, 4 more with
+    `precision_observation=True` and 3 more with `optimal_length_observation=True` (both on by
+    default), 2 more with `reaching_arm_observation=True`; `Box(-inf, inf, (20,), float32)` with
+    the three off (the -v0 defaults). `env.observation_structure` gives the slices in this order.
 
     | Num   | Key            | Observation                                                        | Unit |
     |-------|----------------|--------------------------------------------------------------------|------|
@@ -110,7 +103,7 @@ class SoftArmReachEnv(SoftArmEnv):
     | 9     | length_rate    | dl/dt / `max_feed_speed`                                           | -    |
     | 10-11 | target         | target (x, y) / L                                                  | -    |
     | 12-13 | target_error   | (target - tip) / L                                                 | -    |
-    | 14-15 | elastica_tip   | quasi-static tip of the elastica at (alpha, l), on the branch the rod is on, / L (with `synchronous_observation`: tabulated, error < 2e-5 l) | - |
+    | 14-15 | elastica_tip   | quasi-static tip of the elastica at (alpha, l), on the branch the rod is on, / L (tabulated, error < 2e-5 l) | - |
     | 16-17 | elastica_error | (target - elastica tip) / L                                        | -    |
     | 18    | snap_margin    | (alpha_s(l) - abs(alpha)) / pi, clipped to [-2, 2] (2 if P <= Pcr) | -    |
     | 19    | load_ratio     | P / Pcr at the current length                                      | -    |
@@ -204,12 +197,12 @@ class SoftArmReachEnv(SoftArmEnv):
     |------------------------|-------|------------------------------------------|-------|-------------|
     | `preset`               | str   | `"catapult_short"`                       | -     | material and section preset (its length is replaced by the range) |
     <backend>
-    | `n_elements`           | int   | `10`                                     | -     | bending elements over the mid length, or None for the backend's default (-v0 rod: static tip error vs the elastica 0.2 % l at l = 0.33 m, alpha = pi/2; 2.1 % at l = 0.203 m, alpha = 0.84 pi; tests/test_models_feed.py) |
+    | `n_elements`           | int   | `None`                                     | -     | bending elements over the mid length, or None for the backend's default (chain: 16; the -v0 flex rod's 10 gave a static tip error vs the elastica of 0.2 % l at l = 0.33 m, alpha = pi/2, tests/test_models_feed.py) |
     <sleeve>
     | `load_length`          | float | `0.1`                                    | m     | sqrt(B/P): fixes the tip mass m = B / (g load_length^2) |
-    | `load_length_range`    | tuple | `None`                                   | m     | sqrt(B/P) sampled uniformly at each reset (the tip mass set accordingly), within (0, 10]; None: `load_length` in every episode |
-    | `length_range`         | tuple | `(0.2, 0.42)`                            | m     | allowed outer lengths [l_min, l_max] |
-    | `target_mode`          | str   | `"workspace"`                            | -     | "workspace", "optimal" or "mixed" |
+    | `load_length_range`    | tuple | `(0.08, 0.11)`                                   | m     | sqrt(B/P) sampled uniformly at each reset (the tip mass set accordingly), within (0, 10]; None: `load_length` in every episode |
+    | `length_range`         | tuple | `(0.18, 0.45)`                            | m     | allowed outer lengths [l_min, l_max] |
+    | `target_mode`          | str   | `"mixed"`                            | -     | "workspace", "optimal" or "mixed" |
     | `optimal_phi_range`    | tuple | `(0.7853981633974483, 2.356194490192345)` | rad  | target directions in optimal mode, within [pi/4, 0.79 pi] |
     | `optimal_margin`       | float | `0.02`                                   | -     | target radius = (1 - margin) r_max(phi) |
     | `success_tolerance`    | float | `0.01`                                   | m     | distance for success |
@@ -228,16 +221,15 @@ class SoftArmReachEnv(SoftArmEnv):
     | `proximity_scale`      | float | `0.02`                                   | m     | length scale of the proximity potential |
     | `proximity_speed_scale` | float | `0.1`                                   | m/s   | speed scale of the proximity potential |
     | `settle_weight`        | float | `0.1`                                    | -     | weight of the speed penalty near the target |
-    | `length_weight`        | float | `0.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
+    | `length_weight`        | float | `1.0`                                    | -     | weight of the optimal-length term (optimal-mode targets) |
     | `reaching_arm_observation` | bool | `False`                               | -     | observe the elastica's reaching arm of the target (2 more entries; experimental: it did not help in training) |
-    | `precision_observation` | bool | `False`                                  | -     | observe the error and tip speed in units of the success condition (4 more entries) |
-    | `optimal_length_tolerance` | float | `None`                              | -     | optimal-mode success also needs \|l - l*\| / l* below it, in (0, 1]; None: not needed |
-    | `optimal_length_observation` | bool | `False`                            | -     | observe the optimal length l* of an optimal-mode target (3 more entries) |
+    | `precision_observation` | bool | `True`                                  | -     | observe the error and tip speed in units of the success condition (4 more entries) |
+    | `optimal_length_tolerance` | float | `0.05`                              | -     | optimal-mode success also needs \|l - l*\| / l* below it, in (0, 1]; None: not needed |
+    | `optimal_length_observation` | bool | `True`                            | -     | observe the optimal length l* of an optimal-mode target (3 more entries) |
     | `shaping_gamma`        | float | `0.99`                                   | -     | discount of the shaping (set it to the agent's) |
     | `ctrl_cost_weight`     | float | `0.01`                                   | -     | weight of the control cost |
     | `success_bonus`        | float | `10.0`                                   | -     | reward at success |
     | `reset_noise_scale`    | float | `0.05`                                   | rad   | half-width of the initial clamp-angle noise |
-    <synchronous_observation>
     <render>
 
     ## Version History
@@ -249,14 +241,16 @@ class SoftArmReachEnv(SoftArmEnv):
       clamp and the feed (their saturated forces chattered between the
       limits, `models.builder._servo_armature`) and the feed command capped at `max_feed_speed`
       also when it returns the arm into `length_range`.
-    * v1: the task the -v0 agent solved: `target_mode="mixed"`, `precision_observation`,
-      `optimal_length_observation`, `optimal_length_tolerance=0.05`, `length_weight=1`
-      (``V1_KWARGS``), the load sampled per episode (`load_length_range=(0.08, 0.11)`,
-      `length_range=(0.18, 0.45)`), and synchronous observations (the tip is read after the last
-      physics step).
-      Rod: body chain (backend chain), ideal sleeve.
+    * v1 (this class at its defaults): the task the -v0 agent solved: `target_mode="mixed"`,
+      `precision_observation`, `optimal_length_observation`, `optimal_length_tolerance=0.05`,
+      `length_weight=1`, the load sampled per episode (`load_length_range=(0.08, 0.11)`,
+      `length_range=(0.18, 0.45)`), and the readings at the final state (the tip is read after
+      the last physics step). Rod: body chain (backend chain), ideal sleeve. The frozen v0 is
+      ``softarm_env.envs.legacy_v0.SoftArmReachEnv``.
     """
 
+    #: The quasi-static elastica tip of the features (tabulated, error < 2e-5 l).
+    _predict = staticmethod(branch_prediction_tabulated)
     _reward_keys = (
         "reward_distance",
         "reward_shaping",
@@ -270,13 +264,13 @@ class SoftArmReachEnv(SoftArmEnv):
     def __init__(
         self,
         preset: str = "catapult_short",
-        backend: str | None = None,
-        n_elements: int | None = 10,
-        sleeve: str | None = None,
+        backend: str = "chain",
+        n_elements: int | None = None,
+        sleeve: str = "ideal",
         load_length: float = 0.1,
-        load_length_range: tuple | None = None,
-        length_range: tuple = (0.2, 0.42),
-        target_mode: str = "workspace",
+        load_length_range: tuple | None = (0.08, 0.11),
+        length_range: tuple = (0.18, 0.45),
+        target_mode: str = "mixed",
         optimal_phi_range: tuple = (0.7853981633974483, 2.356194490192345),
         optimal_margin: float = 0.02,
         success_tolerance: float = 0.01,
@@ -295,16 +289,15 @@ class SoftArmReachEnv(SoftArmEnv):
         proximity_scale: float = 0.02,
         proximity_speed_scale: float = 0.1,
         settle_weight: float = 0.1,
-        length_weight: float = 0.0,
+        length_weight: float = 1.0,
         reaching_arm_observation: bool = False,
-        precision_observation: bool = False,
-        optimal_length_tolerance: float | None = None,
-        optimal_length_observation: bool = False,
+        precision_observation: bool = True,
+        optimal_length_tolerance: float | None = 0.05,
+        optimal_length_observation: bool = True,
         shaping_gamma: float = 0.99,
         ctrl_cost_weight: float = 0.01,
         success_bonus: float = 10.0,
         reset_noise_scale: float = 0.05,
-        synchronous_observation: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -315,10 +308,9 @@ class SoftArmReachEnv(SoftArmEnv):
         visual_options: dict | None = None,
     ):
         kwargs = self._pickle_kwargs(locals())
-        self._check_rod(kwargs)
-        n_resolved = resolve_elements(n_elements, resolve_backend(backend))
+        n_resolved = self._check_rod(kwargs)
         self._load_length = check_number("load_length", load_length, 0.0, 10.0, low_open=True)
-        # None: every episode has load_length (no draw, so the -v0 rollouts are unchanged)
+        # None: every episode has load_length (no draw)
         self._load_length_range = (
             None
             if load_length_range is None
@@ -390,7 +382,9 @@ class SoftArmReachEnv(SoftArmEnv):
         self._vscale = math.sqrt(self._g * l_max)
         self.arm = ArmModel(
             params,
-            **arm_kwargs(backend, n_resolved, sleeve),
+            backend=backend,
+            n_elements=n_resolved,
+            sleeve=sleeve,
             slide="feed",
             clamp_control="velocity",
             feed_control="velocity",
@@ -449,7 +443,6 @@ class SoftArmReachEnv(SoftArmEnv):
             kwargs=kwargs,
         )
         self._dt = self.dt  # fixed: model timestep x frame_skip (MujocoEnv computes it on each access)
-        self._predict = branch_prediction_tabulated if self._fast_features else branch_prediction
 
     # ------------------------------------------------------------------------------------------
     def load_ratio_at(self, length):

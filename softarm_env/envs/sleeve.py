@@ -1,4 +1,4 @@
-r"""SoftArmSleeve-v0: holding a rod in a frictionless sliding sleeve against the configurational force."""
+r"""SoftArmSleeve-v1: holding a rod in a frictionless sliding sleeve against the configurational force."""
 
 from __future__ import annotations
 
@@ -9,24 +9,12 @@ from functools import lru_cache
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..elastica.sleeve_static import sleeve_equilibrium_load
-from ..elastica.tables import (
-    branch_prediction,
-    branch_prediction_tabulated,
-    equilibrium_load_table,
-    transition_load_values,
-)
+from ..elastica.tables import branch_prediction_tabulated, equilibrium_load_table, transition_load_values
 from ..models import ArmModel, ArmParams, Damping
-from . import V1_TASK_KWARGS
-from .base import SoftArmEnv, arm_kwargs
+from .base import SoftArmEnv
 from .validation import check_number, check_range
 
-__all__ = ["SoftArmSleeveEnv", "transition_load_table", "V1_KWARGS"]
-
-#: The keyword arguments of SoftArmSleeve-v1 that are not the -v0 defaults: the shipped agent
-#: was trained on the default task (training/hyperparams/sac.yml), so v1 changes only the
-#: observation, read after the last physics step.
-V1_KWARGS = V1_TASK_KWARGS["SoftArmSleeve-v1"]
+__all__ = ["SoftArmSleeveEnv", "transition_load_table"]
 
 _N_PTR_NODES = 5
 # Loose settings of transition_load: the observation needs p_tr to ~2 %, not the thesis' 5e-4.
@@ -87,10 +75,6 @@ class _ExpSpline:
         return math.exp(self._log_value(a))
 
 
-def _exact_equilibrium_load(a):
-    return sleeve_equilibrium_load(a) if 0.0 <= a <= 0.5 * math.pi else 0.0
-
-
 class SoftArmSleeveEnv(SoftArmEnv):
     r"""
     ## Description
@@ -126,10 +110,10 @@ class SoftArmSleeveEnv(SoftArmEnv):
     | 8-9   | tip_velocity    | tip velocity / sqrt(g l0)                                | -    |
     | 10    | load            | p(l) = m g l^2 / B, the load of the current outer length | -    |
     | 11    | release_load    | p = m g l0^2 / B of the episode                          | -    |
-    | 12    | p_eq            | quasi-static equilibrium load p_eq(alpha) (0 for alpha outside [0, pi/2]; with `synchronous_observation`: tabulated, error < 1e-7) | - |
+    | 12    | p_eq            | quasi-static equilibrium load p_eq(alpha) (0 for alpha outside [0, pi/2]; tabulated, error < 1e-7) | - |
     | 13    | p_tr            | transition load p_tr(alpha) (alpha clipped to `alpha_range`) | - |
     | 14    | p_minus_p_eq    | p(l) - p_eq(alpha): distance to the sleeve equilibrium   | -    |
-    | 15    | elastica_error  | distance / l between the simulated tip and the clamped elastica at (l, alpha) (with `synchronous_observation`: its tip tabulated, error < 2e-5 l) | - |
+    | 15    | elastica_error  | distance / l between the simulated tip and the clamped elastica at (l, alpha) (its tip tabulated, error < 2e-5 l) | - |
 
     ## Rewards
     reward = reward_hold + reward_length + reward_ctrl + reward_termination (all in `info`; their
@@ -166,7 +150,7 @@ class SoftArmSleeveEnv(SoftArmEnv):
     |-----------------------|-------|------------------------------------------|-------|-------------|
     | `preset`              | str   | `"sleeve_pc_550"`                        | -     | physical preset (l0 = its length) |
     <backend>
-    | `n_elements`          | int   | `8`                                      | -     | bending elements over l0, or None for the backend's default |
+    | `n_elements`          | int   | `None`                                      | -     | bending elements over l0, or None for the backend's default |
     <sleeve>
     | `p_range`             | tuple | `(1.0, 3.0)`                             | -     | release load p = m g l0^2 / B, sampled uniformly |
     | `alpha_range`         | tuple | `(0.5235987755982988, 1.0471975511965976)` | rad | release inclination, sampled uniformly, within (0, pi/2) |
@@ -179,26 +163,28 @@ class SoftArmSleeveEnv(SoftArmEnv):
     | `length_weight`       | float | `1.0`                                    | -     | weight of the length error |
     | `ctrl_cost_weight`    | float | `0.01`                                   | -     | weight of the control cost |
     | `termination_penalty` | float | `10.0`                                   | -     | penalty at injection or ejection |
-    <synchronous_observation>
     <render>
 
     ## Version History
     * v0: initial version (flex rod, 8 elements over l0, rod length 2 l0, 2 ms physics step,
       20 ms control step). Revised before the first release: the clamp servo's armature (its
       saturated force chattered between the limits, `models.builder._servo_armature`).
-    * v1: synchronous observations (the tip is read after the last physics step); the task is
-      v0's, on which the shipped agent was trained (``V1_KWARGS``).
-      Rod: body chain (backend chain), ideal sleeve.
+    * v1 (this class at its defaults): the readings at the final state (the tip is read after the
+      last physics step); the task is v0's, on which the shipped agent was trained. Rod: body
+      chain (backend chain), ideal sleeve. The frozen v0 is
+      ``softarm_env.envs.legacy_v0.SoftArmSleeveEnv``.
     """
 
+    #: The quasi-static elastica tip of the features (tabulated, error < 2e-5 l).
+    _predict = staticmethod(branch_prediction_tabulated)
     _reward_keys = ("reward_hold", "reward_length", "reward_ctrl", "reward_termination")
 
     def __init__(
         self,
         preset: str = "sleeve_pc_550",
-        backend: str | None = None,
-        n_elements: int | None = 8,
-        sleeve: str | None = None,
+        backend: str = "chain",
+        n_elements: int | None = None,
+        sleeve: str = "ideal",
         p_range: tuple = (1.0, 3.0),
         alpha_range: tuple = (0.5235987755982988, 1.0471975511965976),
         target_length_ratio: float = 1.0,
@@ -210,7 +196,6 @@ class SoftArmSleeveEnv(SoftArmEnv):
         length_weight: float = 1.0,
         ctrl_cost_weight: float = 0.01,
         termination_penalty: float = 10.0,
-        synchronous_observation: bool = False,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -241,17 +226,21 @@ class SoftArmSleeveEnv(SoftArmEnv):
         p_mid = 0.5 * sum(self._p_range)
         params = ArmParams.from_p(p_mid, preset=preset, damping=Damping.fe_model())
         self.arm = ArmModel(
-            params, **arm_kwargs(backend, n_elements, sleeve), slide="free", clamp_control="velocity", timestep=timestep
+            params,
+            backend=backend,
+            n_elements=n_elements,
+            sleeve=sleeve,
+            slide="free",
+            clamp_control="velocity",
+            timestep=timestep,
         )
-        import mujoco
-
-        m = self.arm.model
-        self._tip_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tip")
         self._ell0 = params.length
         self._g = params.gravity
         self._bending = params.bending_stiffness
         self._vscale = math.sqrt(self._g * self._ell0)
-        self._p_tr = transition_load_table(*self._alpha_range)
+        p_tr = transition_load_table(*self._alpha_range)
+        self._p_tr = getattr(p_tr, "fast", p_tr)  # math.exp (a degenerate alpha_range gives a constant)
+        self._equilibrium_load = equilibrium_load_table()  # tabulated p_eq, error < 1e-7
         self._p = p_mid
         self._init_base(
             n_actions=1,
@@ -271,13 +260,6 @@ class SoftArmSleeveEnv(SoftArmEnv):
             },
             kwargs=kwargs,
         )
-        if self._fast_features:
-            self._p_tr = getattr(self._p_tr, "fast", self._p_tr)
-            self._predict = branch_prediction_tabulated
-            self._equilibrium_load = equilibrium_load_table()
-        else:
-            self._predict = branch_prediction
-            self._equilibrium_load = _exact_equilibrium_load
 
     @property
     def release_load(self):

@@ -65,8 +65,8 @@ SoftArmSleeve-v0: &sleeve
   eval_freq: 10000  # ~10 evaluations per run
   eval_episodes: 10  # enough to rank checkpoints
 
-# The -v1 ids: the same settings; their registered defaults are the task settings above, over a
-# range of loads (softarm_env.envs.V1_KWARGS).
+# The -v1 ids: the same settings; their classes' defaults are the task settings above, over a
+# range of loads (softarm_env.envs.reach, .catapult, .sleeve).
 SoftArmCatapult-v1: *catapult
 SoftArmReach-v1:
   <<: *reach
