@@ -1,6 +1,6 @@
 env_id: SoftArmReach-v1
 algo: sac
-seed: 0
+seed: 4
 timesteps: 1000000
 n_envs: 1
 vec_env: DummyVecEnv
@@ -36,23 +36,49 @@ normalize:
   norm_obs: true
   norm_reward: false
   gamma: 0.99
-eval_freq: 10000
+eval_freq: 5000
 eval_episodes: 10
-command: training/train.py --env SoftArmReach-v1 --algo sac --seed 0 --max-minutes
-  25 --ship training/logs/ship/SoftArmReach-v1/seed0 --ship-best --no-progress
-started: '2026-12-17T14:24:43'
+warm_start: training/models/SoftArmReach-v0
+command: training/train.py --env SoftArmReach-v1 --algo sac --seed 4 --max-minutes
+  10 --warm-start training/models/SoftArmReach-v0 --eval-freq 5000 --eval-episodes
+  10 --log-folder /work/study/final/logs_reach --no-progress --ship /work/study/final/reach_s4
+  --ship-best
+argv:
+- --env
+- SoftArmReach-v1
+- --algo
+- sac
+- --seed
+- '4'
+- --log-folder
+- /work/study/final/logs_reach
+- --eval-freq
+- '5000'
+- --eval-episodes
+- '10'
+- --no-progress
+- --max-minutes
+- '10.0'
+- --ship
+- /work/study/final/reach_s4
+- --ship-best
+- --warm-start
+- training/models/SoftArmReach-v0
+started: '2026-12-21T16:08:12'
 versions:
   python: 3.11.7
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
   gymnasium: 1.4.0
   mujoco: 4.0.1
-wall_time_s: 1500.0
-trained_timesteps: 74914
-max_minutes: 25.0
+wall_time_s: 600.0
+trained_timesteps: 31741
+steps_per_second: 52.9
+steps_per_second_learning: 49.9
+max_minutes: 10.0
 stopped_by_wall_clock: true
-finished: '2026-12-17T14:49:46'
+finished: '2026-12-21T16:18:15'
 shipped_checkpoint:
   file: best_model.zip of the run (EvalCallback best on its own seeds 10000+)
-  timesteps: 50000
-  eval_return: -23.161055799999996
+  timesteps: 30000
+  eval_return: -19.572456600000002
