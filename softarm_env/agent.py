@@ -97,4 +97,3 @@ def record_agent(agent: Agent, path, seed=1_000_000, width=512, height=384):
         return record_episode(env, agent, path, seed=seed, width=width, height=height)
     finally:
         env.close()
-

@@ -36,7 +36,6 @@ def _holds_agents(folder):
     return any((Path(folder) / e / "model.zip").is_file() for e in DEMO_ENV_IDS)
 
 
-
 def find_agents_dir(agents_dir=None) -> Path:
     """The folder of shipped agents (``<folder>/<env id>/model.zip``) the demo runs.
 
@@ -63,8 +62,6 @@ def find_agents_dir(agents_dir=None) -> Path:
         f"no shipped agents found (looked in {looked}); pass the folder that holds <env id>/model.zip "
         "with --agents DIR (training/models of the repository checkout)"
     )
-
-
 
 
 def _fmt(v):

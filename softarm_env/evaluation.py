@@ -122,4 +122,3 @@ def evaluate_agent(agent: Agent, episodes=10, seed=1_000_000, with_baselines=Tru
     if with_baselines:
         out["baselines"] = base
     return out
-

@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 from softarm_env.models import ArmModel, ArmParams, Damping, build_spec
-from softarm_env.models.sleeves import SLEEVES
 from softarm_env.models.rollers import RollerGeometry
+from softarm_env.models.sleeves import SLEEVES
 
 
 def _hold_arm(p, n_elements, timestep, **kw):

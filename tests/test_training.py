@@ -138,8 +138,8 @@ def test_evaluate_env_kwargs_override_reaches_agent_and_baselines(tmp_path):
 
     import gymnasium as gym
 
-    from softarm_env.baselines import ElasticaCatapultPolicy, evaluate
     from softarm_env.agent import MODELS_DIR
+    from softarm_env.baselines import ElasticaCatapultPolicy, evaluate
     from training.evaluate import main as evaluate_main
 
     model = MODELS_DIR / "SoftArmCatapult-v0"
@@ -211,8 +211,8 @@ def test_open_loop_baseline_on_the_evaluation_episodes():
 
     import gymnasium as gym
 
-    from softarm_env.baselines import open_loop_throw
     from softarm_env.agent import MODELS_DIR, load_agent
+    from softarm_env.baselines import open_loop_throw
     from training.evaluate import open_loop_metrics
 
     model = MODELS_DIR / "SoftArmCatapult-v0"

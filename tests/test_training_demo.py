@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import softarm_env  # noqa: F401
-from softarm_env.figures.snap_energy import _snap_from_energy, simulated_potential_energy
 from softarm_env.envs import ENV_IDS
+from softarm_env.figures.snap_energy import _snap_from_energy, simulated_potential_energy
 
 
 def test_simulated_potential_energy_follows_the_elastica_branch_while_turning_slowly():

@@ -15,8 +15,8 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from softarm_env.agent import MODELS_DIR, load_agent  # noqa: E402
-from softarm_env.evaluation import evaluate_agent  # noqa: E402
 from softarm_env.envs import ENV_IDS  # noqa: E402
+from softarm_env.evaluation import evaluate_agent  # noqa: E402
 
 BINDING = {
     "SoftArmReach-v0": ("success_rate", "mean_final_error"),

@@ -312,9 +312,7 @@ class SoftArmReachEnv(SoftArmEnv):
         self._load_length = check_number("load_length", load_length, 0.0, 10.0, low_open=True)
         # None: every episode has load_length (no draw)
         self._load_length_range = (
-            None
-            if load_length_range is None
-            else check_range("load_length_range", load_length_range, 0.0, 10.0)
+            None if load_length_range is None else check_range("load_length_range", load_length_range, 0.0, 10.0)
         )
         if self._load_length_range is not None and self._load_length_range[0] <= 0.0:
             raise ValueError(f"load_length_range must have low > 0 [m], got {load_length_range!r}")
@@ -571,7 +569,9 @@ class SoftArmReachEnv(SoftArmEnv):
         if "load_length" in options:
             if self._load_length_range is None:
                 raise ValueError("options['load_length'] needs load_length_range (the load is fixed at load_length)")
-            out["load_length"] = check_number("options['load_length']", options["load_length"], *self._load_length_range)
+            out["load_length"] = check_number(
+                "options['load_length']", options["load_length"], *self._load_length_range
+            )
         if "target_configuration" in options and "target_direction" in options:
             raise ValueError("options may hold target_configuration or target_direction, not both")
         if "target_configuration" in options:

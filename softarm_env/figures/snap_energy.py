@@ -217,5 +217,3 @@ def write_throw_figure(trace, path, who="agent"):
         "energy_release_sim": e_sim,
         "landing_distance": trace["landing_distance"],
     }
-
-
