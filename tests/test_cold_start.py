@@ -13,7 +13,6 @@ import subprocess
 import sys
 import textwrap
 import time
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -168,14 +167,8 @@ def test_shipped_transition_loads_are_those_of_the_sleeve_defaults():
     assert values[0] == pytest.approx(3.74, rel=2.5e-2) and values[-1] == pytest.approx(0.946, rel=2.5e-2)
 
 
-def test_wheel_ships_the_tables(tmp_path):
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
-        check=True,
-        capture_output=True,
-    )
-    (wheel,) = tmp_path.glob("softarm_env-*.whl")
-    names = set(zipfile.ZipFile(wheel).namelist())
+def test_wheel_ships_the_tables(wheel_names):
+    names = wheel_names
     shipped = [p.name for p in SHIPPED_DIR.glob("*.npz")]
     assert shipped
     for name in shipped:

@@ -2,7 +2,6 @@
 
 import subprocess
 import sys
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -60,15 +59,9 @@ def test_ids_registered_whatever_the_import_order(code):
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True)
 
 
-def test_wheel_ships_package_and_assets(tmp_path):
+def test_wheel_ships_package_and_assets(wheel_names):
     """A non-editable build holds every module and every hand-written MJCF piece of assets/."""
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
-        check=True,
-        capture_output=True,
-    )
-    (wheel,) = tmp_path.glob("softarm_env-*.whl")
-    names = set(zipfile.ZipFile(wheel).namelist())
+    names = wheel_names
     assets = sorted(p.name for p in (ROOT / "assets").glob("*.xml"))
     assert assets, "assets/ holds no MJCF files"
     for name in assets:

@@ -145,9 +145,15 @@ def _length_of(load_ratio, B, P):
 
 
 def _length_bounds(B, P, H):
-    """The lengths that snap (P/Pcr in THROW_LOAD_RATIO_RANGE) and stand above the ground (l < H)."""
+    """The lengths that snap (P/Pcr in THROW_LOAD_RATIO_RANGE) and stand above the ground (l < H);
+    ValueError naming ground_depth where there are none."""
     lo = _length_of(THROW_LOAD_RATIO_RANGE[0], B, P)
     hi = min(_length_of(THROW_LOAD_RATIO_RANGE[1], B, P), H)
+    if not lo < hi:
+        raise ValueError(
+            f"ground_depth must exceed the shortest arm that snaps, {lo!r} m, for bending_stiffness = {B!r} "
+            f"and tip_load = {P!r}; got {H!r}"
+        )
     return lo, hi
 
 
@@ -215,11 +221,6 @@ def predicted_throw(length, bending_stiffness, tip_load, ground_depth, max_clamp
     """
     B, P, H, omega, g = _device(bending_stiffness, tip_load, ground_depth, max_clamp_speed, gravity)
     lo, hi = _length_bounds(B, P, H)
-    if not lo < hi:
-        raise ValueError(
-            f"ground_depth must exceed the shortest arm that snaps, {lo!r} m, for bending_stiffness = {B!r} "
-            f"and tip_load = {P!r}; got {H!r}"
-        )
     ell = real("length", length, lo, hi, high_open=hi == H)
     return _throw(ell, B, P, H, omega, g)
 
@@ -244,11 +245,6 @@ def optimal_throw_length(
     """
     B, P, H, omega, g = _device(bending_stiffness, tip_load, ground_depth, max_clamp_speed, gravity)
     lo, hi = _length_bounds(B, P, H)
-    if not lo < hi:
-        raise ValueError(
-            f"ground_depth must exceed the shortest arm that snaps, {lo!r} m, for bending_stiffness = {B!r} "
-            f"and tip_load = {P!r}; got {H!r}"
-        )
     if length_range is not None:
         try:
             a, b = length_range
